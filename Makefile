@@ -1,0 +1,118 @@
+# Lunar soft-landing flight software and its SIL harness.
+# `make help` lists the targets. Everything is built into build/.
+SHELL := /bin/bash
+.DEFAULT_GOAL := all
+
+BUILD   := build
+CC      ?= cc
+CXX     ?= g++
+PY      := .venv/bin/python
+SETUP   := $(BUILD)/.setup-stamp
+
+# Flight code: C11, every warning an error (DEVELOPERS.md).
+FSW_CFLAGS := -std=c11 -O2 -g -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wdouble-promotion \
+              -Wstrict-prototypes -Wmissing-prototypes -Wcast-qual -Wundef -Werror \
+              -ffunction-sections -fdata-sections -Ifsw/include
+CXXFLAGS_SIL := -std=c++17 -O2 -g -Wall -Wextra -Wpedantic -Wshadow -Werror \
+              -Isil/include -Ifsw/include $(shell pkg-config --cflags eigen3 2>/dev/null)
+CMOCKA_LIBS := $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
+
+FSW_SRC  := $(wildcard fsw/src/*.c) $(wildcard fsw/tables/*.c)
+FSW_OBJ  := $(patsubst %.c,$(BUILD)/obj/%.o,$(FSW_SRC))
+FSW_LIB  := $(BUILD)/lib/libfsw.a
+FSW_HDR  := $(wildcard fsw/include/fsw/*.h)
+
+PLANT_SRC := $(wildcard sil/src/*.cpp)
+PLANT_OBJ := $(patsubst %.cpp,$(BUILD)/obj/%.o,$(PLANT_SRC))
+PLANT_LIB := $(BUILD)/lib/libplant.a
+PLANT_HDR := $(wildcard sil/include/sil/*.hpp)
+
+UNIT_SRC  := $(wildcard tests/unit/test_*.c)
+UNIT_BIN  := $(patsubst tests/unit/%.c,$(BUILD)/tests/unit/%,$(UNIT_SRC))
+PTEST_SRC := $(wildcard tests/sil/test_*.cpp)
+PTEST_BIN := $(patsubst tests/sil/%.cpp,$(BUILD)/tests/sil/%,$(PTEST_SRC))
+
+LAND_BIN  := $(BUILD)/bin/land
+SCENARIO  ?= sil/scenarios/default.toml
+
+.PHONY: all help setup fsw plant land sil test unit-test plant-test system-test table clean nm-check
+
+help:                      ## list the targets
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 16
+
+all: $(FSW_LIB) $(PLANT_LIB) $(LAND_BIN) ## build the flight library, the plant and the landing harness
+
+setup: $(SETUP)            ## install what the build needs (idempotent; runs by itself when needed)
+$(SETUP): tools/setup.sh tools/requirements.txt
+	@bash tools/setup.sh
+	@mkdir -p $(BUILD) && touch $@
+
+fsw: $(FSW_LIB)            ## build build/lib/libfsw.a
+plant: $(PLANT_LIB)        ## build build/lib/libplant.a
+
+$(BUILD)/obj/fsw/%.o: fsw/%.c $(FSW_HDR) | $(SETUP)
+	@mkdir -p $(@D)
+	$(CC) $(FSW_CFLAGS) -c $< -o $@
+
+$(FSW_LIB): $(FSW_OBJ)
+	@mkdir -p $(@D)
+	@rm -f $@
+	ar rcs $@ $^
+	@$(MAKE) --no-print-directory nm-check
+
+# The flight library must not use the heap nor hold writable data (no globals, no file statics).
+nm-check:
+	@bad=$$(nm -A $(FSW_LIB) | grep -E ' U (malloc|calloc|realloc|free|strdup)$$'); \
+	 [ -z "$$bad" ] || { echo "nm-check: heap use in libfsw.a:"; echo "$$bad"; exit 1; }; \
+	 rw=$$(nm -A $(FSW_LIB) | grep -E ' [bBdDgGsSC] '); \
+	 [ -z "$$rw" ] || { echo "nm-check: writable data in libfsw.a:"; echo "$$rw"; exit 1; }; \
+	 echo "nm-check: libfsw.a has no heap calls and no writable data or bss symbols"
+
+$(BUILD)/obj/sil/%.o: sil/%.cpp $(PLANT_HDR) $(FSW_HDR) | $(SETUP)
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS_SIL) -c $< -o $@
+
+$(PLANT_LIB): $(PLANT_OBJ)
+	@mkdir -p $(@D)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(LAND_BIN): $(BUILD)/obj/sil/app/land.o $(PLANT_LIB) $(FSW_LIB)
+	@mkdir -p $(@D)
+	$(CXX) -o $@ $^
+
+land: $(LAND_BIN)          ## in-process landing (SCENARIO=file): per-phase table, build/land/report.json
+	$(LAND_BIN) --scenario $(SCENARIO) --out $(BUILD)/land
+
+sil: land                  ## the landing (the LCM landing replaces this in the SIL issue)
+
+table: | $(SETUP)          ## regenerate fsw/tables/braking_table.c from tools/gen_braking_table.py
+	$(PY) tools/gen_braking_table.py --out fsw/tables/braking_table.c
+
+# ---- tests ----
+$(BUILD)/tests/unit/%: tests/unit/%.c $(FSW_LIB) tests/unit/test_util.h
+	@mkdir -p $(@D)
+	$(CC) -std=c11 -O1 -g -Wall -Wextra -Werror -Ifsw/include -Ifsw/src -Itests/unit $< $(FSW_LIB) $(CMOCKA_LIBS) -lm -o $@
+
+$(BUILD)/tests/sil/%: tests/sil/%.cpp $(PLANT_LIB)
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS_SIL) $< $(PLANT_LIB) $(CMOCKA_LIBS) -o $@
+
+unit-test: $(UNIT_BIN)     ## cmocka tests of every flight-code module
+	@fail=0; for t in $(UNIT_BIN); do echo "== $$t"; $$t || fail=1; done; exit $$fail
+
+plant-test: $(PTEST_BIN)   ## cmocka tests of the plant library (Kepler orbit, engine, sensors, scenario)
+	@fail=0; for t in $(PTEST_BIN); do echo "== $$t"; $$t || fail=1; done; exit $$fail
+
+system-test: $(LAND_BIN) | $(SETUP) ## closed-loop landings asserting every gate (pytest)
+	$(PY) -m pytest -q tests/sil
+
+test: all                  ## run every test; non-zero exit on any failure
+	@fail=0; \
+	 $(MAKE) --no-print-directory unit-test || fail=1; \
+	 $(MAKE) --no-print-directory plant-test || fail=1; \
+	 $(MAKE) --no-print-directory system-test || fail=1; \
+	 if [ $$fail -ne 0 ]; then echo "make test: FAILED"; exit 1; fi; echo "make test: all passed"
+
+clean:                     ## remove build/ (the venv .venv stays)
+	rm -rf $(BUILD)

@@ -1,0 +1,222 @@
+/**
+ * @file fsw.h
+ * @brief Public API of the lunar-landing flight library (libfsw.a).
+ *
+ * Embedded-Coder style, re-entrant: the caller owns the configuration and the state;
+ *     fsw_config_default(&cfg);            // the brief's mission, every number with its source
+ *     fsw_init(&cfg, &state);              // validates cfg and the braking table
+ *     every 1/50 s: fsw_step(&cfg, &state, &in, &out);
+ * No heap, no globals, no I/O, no clock: time comes in with the input.
+ *
+ * Rate: 50 Hz (dt = 0.02 s). The fastest dynamics to close are the thrust-axis slew (10 deg/s)
+ * and the terminal descent at ~2 m/s; at 50 Hz a step moves the axis 0.2 deg and the vehicle
+ * 4 cm, so the 4 m cut-off and the 0.1 m/s gates are resolved far inside their tolerances, while
+ * the per-step cost (one quintic re-solve) stays small for a flight processor.
+ *
+ * Frames: MCI = Moon-centred inertial, z along the spin axis, x through (lat 0, lon 0) at t = 0.
+ * Navigation, thrust direction and image anchors are in MCI. Site offsets are (east, north) in
+ * the ENU frame of the image centre. Altitudes are above the local surface.
+ */
+#ifndef FSW_FSW_H
+#define FSW_FSW_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "fsw/braking.h"
+#include "fsw/divert.h"
+#include "fsw/phase.h"
+#include "fsw/table.h"
+#include "fsw/throttle.h"
+#include "fsw/vec3.h"
+
+/* ---- status and fault bits (out->status, out->faults) ---- */
+#define FSW_STATUS_ENGINE_ON      (1u << 0)
+#define FSW_STATUS_THRUST_SAT     (1u << 1) /**< demand outside the engine limits this step */
+#define FSW_STATUS_PLAN_FEASIBLE  (1u << 2) /**< the quintic plan meets its limits */
+#define FSW_STATUS_COARSE_SITE    (1u << 3) /**< a coarse site has been accepted */
+#define FSW_STATUS_FINE_SITE      (1u << 4) /**< a fine site has been accepted */
+#define FSW_STATUS_HOVERING       (1u << 5) /**< hover (station keeping) at 100 m */
+#define FSW_STATUS_ALT_GEOMETRIC  (1u << 6) /**< altitude from the nav position (altimeter not used) */
+
+#define FSW_FAULT_NAV_INVALID   (1u << 0) /**< nav input rejected this step (flag, NaN, range, age) */
+#define FSW_FAULT_NAV_LOST      (1u << 1) /**< nav invalid longer than nav_timeout_s */
+#define FSW_FAULT_ALT_INVALID   (1u << 2) /**< altimeter rejected (flag, NaN, range) */
+#define FSW_FAULT_TIME          (1u << 3) /**< input time not finite or not increasing */
+#define FSW_FAULT_SITE_REJECTED (1u << 4) /**< a site arrived that was malformed, stale or out of range */
+#define FSW_FAULT_SITE_TIMEOUT  (1u << 5) /**< no site within the timeout: fallback target used */
+#define FSW_FAULT_GUIDANCE      (1u << 6) /**< a law produced no finite command: last command held */
+#define FSW_FAULT_OVERRUN       (1u << 7) /**< fsw_step re-entered before the previous call ended */
+
+typedef enum { FSW_IMAGE_NONE = 0, FSW_IMAGE_COARSE = 1, FSW_IMAGE_FINE = 2 } fsw_image_kind_t;
+
+typedef enum {
+    FSW_OK = 0,
+    FSW_ERR_NULL,         /**< a pointer argument is NULL */
+    FSW_ERR_CONFIG,       /**< a configuration value is out of range or not finite */
+    FSW_ERR_TABLE,        /**< the braking table failed validation */
+    FSW_ERR_NOT_INIT,     /**< fsw_step before a successful fsw_init */
+    FSW_ERR_OVERRUN       /**< fsw_step re-entered */
+} fsw_status_t;
+
+/** Parameters of one quintic descent phase (thrust limits come from the vehicle). */
+typedef struct {
+    double speed_limit_mps;   /**< [m/s] max |vertical rate| of the plan */
+    double tilt_max_deg;      /**< [deg] max thrust angle from vertical along the plan */
+    double tgo_min_s;         /**< [s] shortest time-to-go tried */
+    double tgo_max_s;         /**< [s] longest time-to-go tried */
+    double research_period_s; /**< [s] period of the time-to-go search */
+    double tgo_freeze_s;      /**< [s] no search below this time-to-go */
+    double tgo_floor_s;       /**< [s] time-to-go held here at the end of the plan */
+    double arrive_pos_m;      /**< [m] arrival tolerance on position */
+    double arrive_vel_mps;    /**< [m/s] arrival tolerance on rate */
+    double thrust_lo_margin;  /**< [-] plan thrust >= min * (1 + margin) */
+    double thrust_hi_margin;  /**< [-] plan thrust <= max * (1 - margin) */
+} fsw_descent_law_t;
+
+typedef struct {
+    double dt_s;               /**< [s] step period */
+    /* Moon and site */
+    double moon_gm_m3ps2;      /**< [m^3/s^2] */
+    double moon_radius_m;      /**< [m] mean radius */
+    double site_elevation_m;   /**< [m] nominal site height above the mean radius (geometric altitude) */
+    /* Vehicle */
+    double mass0_kg;           /**< [kg] mass at ignition */
+    double exhaust_vel_mps;    /**< [m/s] effective exhaust velocity (mdot = F / ve) */
+    double thrust_min_N;       /**< [N] */
+    double thrust_max_N;       /**< [N] */
+    double slew_rate_dps;      /**< [deg/s] rate limit of the thrust axis (attitude control) */
+    double slew_margin;        /**< [-] plans use at most this fraction of the slew rate */
+    /* Input checks */
+    double nav_timeout_s;      /**< [s] nav invalid this long -> safe hold */
+    double nav_radius_min_m;   /**< [m] plausible |r| range */
+    double nav_radius_max_m;   /**< [m] */
+    double nav_speed_max_mps;  /**< [m/s] plausible |v| */
+    double alt_valid_max_m;    /**< [m] altimeter readings above this are rejected */
+    /* Phase 1: main braking */
+    braking_config_t braking;
+    double braking_end_alt_m;  /**< [m] gate altitude */
+    double braking_end_speed_mps; /**< [m/s] gate speed */
+    /* Phase 2: fast adjustment */
+    double fast_end_alt_m;     /**< [m] */
+    double fast_end_vz_mps;    /**< [m/s] vertical rate at 2.4 km (positive up) */
+    fsw_descent_law_t fast_law;
+    /* Phase 3: coarse avoidance */
+    double hover_alt_m;        /**< [m] hover altitude above the site */
+    double coarse_max_offset_m;/**< [m] largest accepted site offset from the image centre */
+    double coarse_site_timeout_s; /**< [s] after the request; then the image centre is the site */
+    fsw_descent_law_t coarse_law;
+    /* Phase 4: fine avoidance */
+    double hover_time_s;       /**< [s] minimum hover before descending */
+    double hold_horizon_s;     /**< [s] horizon of the station-keeping plan while hovering */
+    double fine_max_offset_m;  /**< [m] */
+    double fine_site_timeout_s;/**< [s] */
+    double fine_end_alt_m;     /**< [m] */
+    double fine_end_vz_mps;    /**< [m/s] */
+    fsw_descent_law_t fine_law;
+    /* Phase 5: slow descent and cut-off */
+    double cutoff_alt_m;       /**< [m] engine cut altitude */
+    fsw_descent_law_t slow_law;
+    double gate_margin_m;      /**< [m] safety-net altitude gate below the fine and slow targets */
+    /* Phase 6 */
+    double freefall_timeout_s; /**< [s] free fall longer than this counts as touchdown (no contact signal) */
+} fsw_config_t;
+
+typedef struct {
+    bool valid;          /**< a site is present in this input */
+    uint32_t request_id; /**< id of the imaging request it answers */
+    double east_m;       /**< [m] offset from the image centre, ENU of the image centre */
+    double north_m;      /**< [m] */
+} fsw_site_t;
+
+typedef struct {
+    double t_s;            /**< [s] time of this step */
+    double nav_t_s;        /**< [s] time of validity of the navigation solution */
+    vec3_t r_mci_m;        /**< [m] position estimate, MCI */
+    vec3_t v_mci_mps;      /**< [m/s] velocity estimate, MCI */
+    bool nav_valid;        /**< navigation claims a valid solution */
+    double altimeter_m;    /**< [m] height above the terrain below */
+    bool altimeter_valid;
+    vec3_t axis_mci;       /**< [-] measured engine (body) axis from the attitude estimate, MCI */
+    bool axis_valid;       /**< attitude estimate valid */
+    bool contact;          /**< touchdown sensor (leg switches) */
+    fsw_site_t site;       /**< hazard-detection answer, if one arrived this step */
+} fsw_input_t;
+
+typedef struct {
+    bool engine_on;
+    double thrust_N;       /**< [N] in [thrust_min, thrust_max] when on, 0 when off */
+    vec3_t dir_mci;        /**< [-] unit thrust direction = commanded body axis, MCI */
+    fsw_phase_t phase;
+    uint32_t image_request_id;     /**< increments with each request; 0 = none yet */
+    fsw_image_kind_t image_kind;   /**< kind of the latest request */
+    vec3_t image_center_mci_m;     /**< [m] surface point below the lander at the request */
+    uint32_t status;       /**< FSW_STATUS_* */
+    uint32_t faults;       /**< FSW_FAULT_* raised this step */
+    uint32_t faults_latched; /**< every fault raised since init */
+    /* Telemetry of the guidance */
+    double alt_m;          /**< [m] altitude used */
+    double vz_mps;         /**< [m/s] vertical rate, positive up */
+    double hspeed_mps;     /**< [m/s] horizontal speed */
+    double speed_mps;      /**< [m/s] */
+    double mass_est_kg;    /**< [kg] */
+    double tgo_s;          /**< [s] time-to-go of the active plan (0 if none) */
+    double pitch_deg;      /**< [deg] thrust angle above local horizontal */
+    vec3_t target_mci_m;   /**< [m] current target surface point, MCI (0 if none) */
+    uint32_t nav_rejects;  /**< [-] count of rejected nav inputs */
+    uint32_t site_rejects; /**< [-] count of rejected sites */
+    uint32_t steps;        /**< [-] steps executed */
+} fsw_output_t;
+
+typedef struct {
+    bool initialised;
+    bool in_step;              /**< overrun guard */
+    fsw_phase_t phase;
+    double phase_start_s;      /**< [s] */
+    bool have_time;
+    double t_last_s;           /**< [s] */
+    uint32_t steps;
+    double mass_est_kg;        /**< [kg] integrated from the commanded thrust */
+    /* last command (held when an input is rejected) */
+    bool cmd_engine_on;
+    double cmd_thrust_N;
+    vec3_t cmd_dir_mci;
+    vec3_t axis_mci;           /**< [-] engine axis the last command acts along (measured if valid) */
+    /* navigation health */
+    double nav_last_good_s;    /**< [s] */
+    vec3_t last_up_mci;
+    uint32_t nav_rejects;
+    uint32_t site_rejects;
+    uint32_t faults_latched;
+    /* laws */
+    braking_state_t braking;
+    throttle_state_t throttle;
+    bool plan_arrived;         /**< from the previous step's plan */
+    bool frame_valid;
+    target_frame_t frame;      /**< target frame of the current descent phase */
+    /* imaging and sites */
+    uint32_t image_request_id;
+    fsw_image_kind_t image_kind;
+    double image_request_s;    /**< [s] */
+    vec3_t image_anchor_mci_m; /**< [m] */
+    bool site_pending;         /**< request outstanding */
+    bool fine_site_valid;
+    vec3_t fine_site_mci_m;
+    bool coarse_site_ok;
+    bool fine_site_ok;
+    bool fine_descending;      /**< fine avoidance: hover over, descending to 30 m */
+    double hover_start_s;      /**< [s] */
+    double tgo_s;
+    double pitch_deg;
+} fsw_state_t;
+
+/** Fill cfg with the brief's mission (the sources are in fsw_config.c). */
+void fsw_config_default(fsw_config_t *cfg);
+/** Check every configuration value (finite, in range) and the braking table. */
+fsw_status_t fsw_config_validate(const fsw_config_t *cfg);
+/** Validate the configuration and reset the state (also mid-run: a reset clears everything). */
+fsw_status_t fsw_init(const fsw_config_t *cfg, fsw_state_t *st);
+/** One fixed step. Every output is finite whatever the input. */
+fsw_status_t fsw_step(const fsw_config_t *cfg, fsw_state_t *st, const fsw_input_t *in, fsw_output_t *out);
+
+#endif /* FSW_FSW_H */

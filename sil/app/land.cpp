@@ -1,0 +1,245 @@
+// In-process landing: the flight library (libfsw.a) and the plant library in one loop, from
+// perilune to touchdown. Prints the per-phase table and writes <out>/report.json and
+// <out>/trajectory.csv. Exit status: 0 landed with every gate met, 2 landed with a gate missed,
+// 3 no touchdown, 1 bad usage or scenario.
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+
+extern "C" {
+#include "fsw/fsw.h"
+}
+#include "sil/monitor.hpp"
+#include "sil/plant.hpp"
+#include "sil/scenario.hpp"
+
+namespace {
+
+vec3_t to_c(const sil::Vec3& v) { return vec3_make(v.x(), v.y(), v.z()); }
+sil::Vec3 to_eigen(const vec3_t& v) { return sil::Vec3(v.x, v.y, v.z); }
+
+/// The flight software is loaded with the mission's nominal numbers, taken from the scenario.
+fsw_config_t fsw_config_for(const sil::Scenario& sc) {
+  fsw_config_t cfg;
+  fsw_config_default(&cfg);
+  cfg.dt_s = sc.sim.dt_s;
+  cfg.moon_gm_m3ps2 = sc.moon.gm_m3ps2;
+  cfg.moon_radius_m = sc.moon.radius_m;
+  cfg.site_elevation_m = sc.site.elevation_m;
+  cfg.mass0_kg = sc.vehicle.mass_kg;
+  cfg.exhaust_vel_mps = sc.vehicle.exhaust_vel_mps;
+  cfg.thrust_min_N = sc.vehicle.thrust_min_N;
+  cfg.thrust_max_N = sc.vehicle.thrust_max_N;
+  cfg.braking.thrust_N = sc.vehicle.thrust_max_N;
+  return cfg;
+}
+
+/// Stand-in for the hazard process (until it exists): answers each imaging request with the
+/// scenario's site offset after the scenario's latency. Also computes the site point itself, on
+/// its own (Eigen), for the monitor's distance at touchdown.
+class ScriptedHazard {
+ public:
+  explicit ScriptedHazard(const sil::ScriptedHazardConfig& c) : c_(c) {}
+  void on_output(const fsw_output_t& out, double t_s, sil::LandingMonitor* mon) {
+    if (out.image_request_id == 0 || out.image_request_id == seen_id_) return;
+    seen_id_ = out.image_request_id;
+    const bool coarse = out.image_kind == FSW_IMAGE_COARSE;
+    pending_ = true;
+    due_s_ = t_s + (coarse ? c_.coarse_latency_s : c_.fine_latency_s);
+    site_.valid = true;
+    site_.request_id = out.image_request_id;
+    site_.east_m = coarse ? c_.coarse_east_m : c_.fine_east_m;
+    site_.north_m = coarse ? c_.coarse_north_m : c_.fine_north_m;
+    // Site point: the image centre moved along its local east/north, back on its sphere.
+    const sil::Vec3 centre = to_eigen(out.image_center_mci_m);
+    const sil::Vec3 up = centre.normalized();
+    const sil::Vec3 east = sil::Vec3(0, 0, 1).cross(up).normalized();
+    const sil::Vec3 north = up.cross(east);
+    const sil::Vec3 site = (centre + site_.east_m * east + site_.north_m * north).normalized() * centre.norm();
+    mon->set_site(site);
+  }
+  fsw_site_t poll(double t_s) {
+    fsw_site_t none{};
+    if (pending_ && t_s >= due_s_) {
+      pending_ = false;
+      return site_;
+    }
+    return none;
+  }
+
+ private:
+  sil::ScriptedHazardConfig c_;
+  uint32_t seen_id_ = 0;
+  bool pending_ = false;
+  double due_s_ = 0;
+  fsw_site_t site_{};
+};
+
+void debug_plan(const fsw_config_t& cfg, const fsw_state_t& st, const sil::Plant& plant) {
+  const auto& x = plant.state();
+  vec3_t r = to_c(x.r_mci_m), v = to_c(x.v_mci_mps);
+  vec3_t g = vec3_scale(r, -cfg.moon_gm_m3ps2 / std::pow(vec3_norm(r), 3));
+  vec3_t a = vec3_add(g, vec3_scale(st.axis_mci, st.cmd_thrust_N / st.mass_est_kg));
+  vec3_t p, vv, aa;
+  divert_to_frame(&st.frame, r, v, a, &p, &vv, &aa);
+  plan_bc_t bc;
+  const fsw_descent_law_t* law = st.phase == 1 ? &cfg.fast_law : &cfg.coarse_law;
+  divert_horizontal_bc(st.phase == 1 ? DIVERT_NULL_VELOCITY : DIVERT_TO_SITE, p, vv, aa, &bc);
+  divert_vertical_bc(p, vv, aa, st.phase == 1 ? cfg.fast_end_alt_m : cfg.hover_alt_m, st.phase == 1 ? cfg.fast_end_vz_mps : 0, 0, st.phase == 1 ? PLAN_END_FREE_POS : PLAN_END_FIXED, &bc);
+  tgo_limits_t lim{law->speed_limit_mps, cfg.thrust_min_N, cfg.thrust_max_N, law->thrust_lo_margin, law->thrust_hi_margin,
+                   law->tilt_max_deg, cfg.slew_rate_dps * cfg.slew_margin, law->tgo_min_s, law->tgo_max_s};
+  vec3_t ge = vec3_to_enu(&st.frame.enu, g);
+  std::printf("DBG p=(%.1f %.1f %.1f) v=(%.2f %.2f %.2f) a=(%.3f %.3f %.3f) m=%.1f\n", p.x, p.y, p.z, vv.x, vv.y, vv.z, aa.x, aa.y, aa.z, st.mass_est_kg);
+  for (double T = 2; T < 300; T *= 1.25) {
+    plan_t pl;
+    plan_solve(&bc, T, &pl);
+    lim.slew_max_dps = 1e9; double v_noslew = plan_violation(&lim, &pl, st.mass_est_kg, ge, vv.z);
+    lim.slew_max_dps = cfg.slew_rate_dps * cfg.slew_margin; lim.tilt_max_deg = 90;
+    double v_notilt = plan_violation(&lim, &pl, st.mass_est_kg, ge, vv.z);
+    lim.tilt_max_deg = law->tilt_max_deg;
+    std::printf("DBG T=%7.2f viol=%.4f noslew=%.4f notilt=%.4f\n", T, plan_violation(&lim, &pl, st.mass_est_kg, ge, vv.z), v_noslew, v_notilt);
+  }
+}
+
+void usage() {
+  std::fprintf(stderr, "usage: land [--scenario FILE] [--out DIR] [--quiet]\n");
+}
+
+bool make_dir(const std::string& d) {
+  std::string acc;
+  for (size_t i = 0; i <= d.size(); ++i) {
+    if (i == d.size() || d[i] == '/') {
+      if (!acc.empty() && mkdir(acc.c_str(), 0755) != 0 && errno != EEXIST) return false;
+    }
+    if (i < d.size()) acc += d[i];
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scenario_path = "sil/scenarios/default.toml";
+  std::string out_dir = "build/land";
+  bool quiet = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc) {
+      scenario_path = argv[++i];
+    } else if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
+      out_dir = argv[++i];
+    } else if (!std::strcmp(argv[i], "--quiet")) {
+      quiet = true;
+    } else {
+      usage();
+      return 1;
+    }
+  }
+  static_assert(PHASE_COUNT == 8, "monitor phase names assume 8 phases");
+  for (int p = 0; p < PHASE_COUNT; ++p) {
+    if (std::strcmp(phase_name(static_cast<fsw_phase_t>(p)), sil::kPhaseNames[p]) != 0) {
+      std::fprintf(stderr, "land: phase name table of the monitor does not match the fsw\n");
+      return 1;
+    }
+  }
+
+  sil::Scenario sc;
+  try {
+    sc = sil::load_scenario(scenario_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "land: %s\n", e.what());
+    return 1;
+  }
+  const fsw_config_t cfg = fsw_config_for(sc);
+  fsw_state_t st;
+  const fsw_status_t s = fsw_init(&cfg, &st);
+  if (s != FSW_OK) {
+    std::fprintf(stderr, "land: fsw_init failed (%d): configuration or braking table invalid (%s)\n", s,
+                 btable_status_name(btable_validate(cfg.braking.table)));
+    return 1;
+  }
+  if (!make_dir(out_dir)) {
+    std::fprintf(stderr, "land: cannot create %s: %s\n", out_dir.c_str(), std::strerror(errno));
+    return 1;
+  }
+
+  sil::Plant plant(sc);
+  sil::NavSensor nav(sc);
+  sil::LandingMonitor mon(sc);
+  ScriptedHazard hazard(sc.hazard);
+  std::ofstream traj(out_dir + "/trajectory.csv");
+  traj << "t_s,phase,alt_m,vz_mps,vh_mps,speed_mps,thrust_N,pitch_deg,mass_kg,tgo_s,faults\n";
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double dt = sc.sim.dt_s;
+  const long n_max = static_cast<long>(sc.sim.t_max_s / dt) + 1;
+  std::string end_reason = "time limit reached before touchdown";
+  fsw_output_t out{};
+  int last_phase = -1;
+  for (long k = 0; k < n_max; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const sil::NavMeasurement m = nav.measure(plant.state(), plant.terrain());
+    fsw_input_t in{};
+    in.t_s = t;
+    in.nav_t_s = t;  // the measurement is taken at this step (plant time accumulates dt)
+    in.r_mci_m = to_c(m.r_mci_m);
+    in.v_mci_mps = to_c(m.v_mci_mps);
+    in.nav_valid = m.nav_valid;
+    in.altimeter_m = m.altimeter_m;
+    in.altimeter_valid = m.altimeter_valid;
+    in.axis_mci = to_c(plant.state().axis_mci);  // attitude estimate: the true axis for now
+    in.axis_valid = true;
+    in.contact = plant.touchdown().happened;
+    in.site = hazard.poll(t);
+    if (fsw_step(&cfg, &st, &in, &out) != FSW_OK) {
+      end_reason = "fsw_step returned an error";
+      break;
+    }
+    hazard.on_output(out, t, &mon);
+    if (getenv("DBG_T") && std::fabs(t - atof(getenv("DBG_T"))) < 1e-9) debug_plan(cfg, st, plant);
+    mon.observe(out.phase, plant.state(), plant.terrain());
+    if (!quiet && out.phase != last_phase) {
+      std::printf("t=%8.2f s  -> %s\n", t, phase_name(out.phase));
+      last_phase = out.phase;
+    }
+    if (k % 5 == 0) {
+      const auto& x = plant.state();
+      const sil::Vec3 up = x.r_mci_m.normalized();
+      const double vz = x.v_mci_mps.dot(up);
+      char row[256];
+      std::snprintf(row, sizeof row, "%.2f,%d,%.3f,%.4f,%.4f,%.4f,%.2f,%.4f,%.3f,%.3f,%u\n", t, out.phase,
+                    plant.altitude_m(), vz, (x.v_mci_mps - vz * up).norm(), x.v_mci_mps.norm(), x.thrust_N,
+                    out.pitch_deg, x.mass_kg, out.tgo_s, out.faults);
+      traj << row;
+    }
+    if (plant.touchdown().happened && out.phase == PHASE_TOUCHDOWN) {
+      end_reason = "touchdown";
+      break;
+    }
+    sil::EngineCommand cmd;
+    cmd.engine_on = out.engine_on;
+    cmd.thrust_N = out.thrust_N;
+    cmd.dir_mci = to_eigen(out.dir_mci);
+    plant.step(cmd, dt);
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  mon.set_end_reason(end_reason);
+  mon.set_wall_time(wall_s);
+  mon.finish(plant);
+
+  std::ofstream(out_dir + "/report.json") << mon.to_json();
+  std::printf("\nscenario %s (%s)\n%s", sc.name.c_str(), scenario_path.c_str(), mon.phase_table().c_str());
+  std::printf("faults latched: 0x%x  nav rejects %u  site rejects %u\n", out.faults_latched, out.nav_rejects,
+              out.site_rejects);
+  std::printf("wall time %.3f s for %.1f s simulated; report: %s/report.json, trajectory: %s/trajectory.csv\n", wall_s,
+              plant.state().t_s, out_dir.c_str(), out_dir.c_str());
+  if (!mon.landed()) return 3;
+  return mon.all_gates_pass() ? 0 : 2;
+}

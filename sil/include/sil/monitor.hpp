@@ -1,0 +1,79 @@
+// Landing monitor: watches the truth state and the phase the flight software reports, closes a
+// record at each phase change, checks every gate of the brief on the truth, and writes the
+// landing report (report.json schema shared by the in-process and the LCM landing).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sil/plant.hpp"
+#include "sil/scenario.hpp"
+
+namespace sil {
+
+/// Names of the phases in fsw order (must match fsw/include/fsw/phase.h; checked in land.cpp).
+extern const char* const kPhaseNames[8];
+constexpr int kPhaseTouchdown = 6;
+constexpr int kPhaseSafeHold = 7;
+constexpr int kPhaseFreeFall = 5;
+
+struct PhaseRecord {
+  int phase = 0;
+  std::string name;
+  double t_start_s = 0, t_end_s = 0;
+  double fuel_start_kg = 0, fuel_kg = 0;
+  double end_altitude_m = 0, end_speed_mps = 0;
+  double end_horizontal_speed_mps = 0, end_vertical_speed_mps = 0;  // vertical: positive up
+  double end_tilt_deg = 0;      ///< [deg] body axis from local up at the end
+  bool end_engine_on = false;
+  bool closed = false;
+};
+
+struct Gate {
+  std::string name;     ///< e.g. "main_braking.speed_at_3km"
+  double value = 0;     ///< measured on the truth
+  double lo = 0, hi = 0;  ///< pass when lo <= value <= hi
+  std::string unit;
+  bool pass = false;
+};
+
+struct PeriluneInfo {
+  double lat_deg = 0, lon_deg = 0, altitude_m = 0, speed_mps = 0;
+};
+
+class LandingMonitor {
+ public:
+  explicit LandingMonitor(const Scenario& sc);
+  /// Call once per step with the phase the fsw reported for the state x (before integrating).
+  void observe(int phase, const PlantState& x, const Terrain& terrain);
+  /// The site the lander is steered to (surface point, MCI), for the distance at touchdown.
+  void set_site(const Vec3& site_mci_m) { site_ = site_mci_m; have_site_ = true; }
+  /// Close the run: the last phase ends at touchdown (or at the last state).
+  void finish(const Plant& plant);
+  bool landed() const { return td_.happened; }
+  bool all_gates_pass() const;
+  const std::vector<PhaseRecord>& phases() const { return phases_; }
+  const std::vector<Gate>& gates() const { return gates_; }
+  std::string phase_table() const;   ///< human-readable per-phase table and gates
+  std::string to_json() const;       ///< report.json
+  void set_end_reason(const std::string& why) { end_reason_ = why; }
+  void set_wall_time(double s) { wall_s_ = s; }
+
+ private:
+  void close_phase(const PlantState& x, const Terrain& terrain);
+  void check_gates();
+  Scenario sc_;
+  PeriluneInfo perilune_;
+  std::vector<PhaseRecord> phases_;
+  std::vector<Gate> gates_;
+  TouchdownState td_;
+  double mass0_kg_ = 0, final_mass_kg_ = 0, duration_s_ = 0;
+  int last_phase_ = -1;
+  Vec3 site_{0, 0, 0};
+  bool have_site_ = false;
+  double distance_to_site_m_ = -1;
+  std::string end_reason_ = "running";
+  double wall_s_ = 0;
+};
+
+}  // namespace sil

@@ -1,0 +1,128 @@
+// Plant library of the SIL harness: the lander's translational dynamics, engine and pointing,
+// the terrain under it and its navigation sensors. Used by the in-process landing (sil/app/land)
+// and by the SIL process, so the two can never disagree.
+//
+// Frame: MCI, Moon-centred inertial, right-handed. z along the spin axis (north), x through
+// (lat 0, lon 0) at t = 0. The baseline Moon does not rotate, so MCI is also Moon-fixed.
+// Units: SI throughout (m, s, kg, N, rad) unless a name says otherwise (_deg).
+#pragma once
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <string>
+
+#include "sil/scenario.hpp"
+
+namespace sil {
+
+using Vec3 = Eigen::Vector3d;
+
+/// Unit radial vector of a point at (lat, lon) [rad], MCI.
+Vec3 unit_from_latlon(double lat_rad, double lon_rad);
+/// Latitude and longitude [rad] of a (non-zero) MCI position.
+void latlon_from_vector(const Vec3& r, double* lat_rad, double* lon_rad);
+
+/// Engine command as the flight software gives it (one per step, held over the step).
+struct EngineCommand {
+  bool engine_on = false;   ///< main engine on/off
+  double thrust_N = 0.0;    ///< [N] commanded magnitude; the engine clamps it to its limits
+  Vec3 dir_mci{0, 0, 1};    ///< [-] commanded thrust direction (unit), MCI
+};
+
+/// Truth state of the lander.
+struct PlantState {
+  double t_s = 0.0;           ///< [s] simulation time since the start of powered descent
+  Vec3 r_mci_m{0, 0, 0};      ///< [m] position, MCI
+  Vec3 v_mci_mps{0, 0, 0};    ///< [m/s] velocity, MCI
+  double mass_kg = 0.0;       ///< [kg] total mass
+  Vec3 axis_mci{0, 0, 1};     ///< [-] engine thrust axis = lander body axis (unit), MCI
+  bool engine_on = false;     ///< engine firing during the last step
+  double thrust_N = 0.0;      ///< [N] thrust applied during the last step (after limits)
+  double fuel_used_kg = 0.0;  ///< [kg] propellant used since t = 0
+};
+
+/// Flat terrain for the foundation: a sphere at the site elevation. Issue 4 replaces the height
+/// function with a real terrain model; everything else asks it through this interface.
+class Terrain {
+ public:
+  explicit Terrain(const Scenario& sc);
+  /// [m] terrain height above the mean radius below the point `r` (MCI).
+  double height_m(const Vec3& r_mci_m) const;
+  /// [m] height of `r` above the terrain directly below it.
+  double altitude_m(const Vec3& r_mci_m) const;
+  /// [-] local up (unit) of the terrain surface below `r` (flat: the radial direction).
+  Vec3 surface_normal(const Vec3& r_mci_m) const;
+
+ private:
+  double radius_m_;
+  double site_elevation_m_;
+};
+
+/// State at first contact with the terrain.
+struct TouchdownState {
+  bool happened = false;
+  double t_s = 0.0;                  ///< [s] time of contact (interpolated inside the step)
+  Vec3 r_mci_m{0, 0, 0};             ///< [m] contact position (on the terrain)
+  Vec3 v_mci_mps{0, 0, 0};           ///< [m/s] velocity at contact
+  double vertical_speed_mps = 0.0;   ///< [m/s] downward speed at contact (positive down)
+  double horizontal_speed_mps = 0.0; ///< [m/s] speed along the local surface
+  double tilt_deg = 0.0;             ///< [deg] angle between the body axis and the surface normal
+  double mass_kg = 0.0;              ///< [kg] mass at contact
+  double lat_deg = 0.0, lon_deg = 0.0;
+};
+
+/// Translational dynamics with variable mass, engine limits and a slew-rate-limited thrust axis.
+/// Central gravity; fixed-step RK4 with the command held over the step (zero-order hold).
+class Plant {
+ public:
+  explicit Plant(const Scenario& sc);
+  /// Advance one step of `dt_s` under `cmd`. Slews the body axis toward `cmd.dir_mci` by at most
+  /// slew_rate * dt (held during the step), clamps thrust to [thrust_min, thrust_max] when on,
+  /// integrates r, v, m by RK4. Detects the first crossing of the terrain inside the step, records
+  /// the touchdown state there and freezes the vehicle on the ground.
+  void step(const EngineCommand& cmd, double dt_s);
+  const PlantState& state() const { return x_; }
+  const TouchdownState& touchdown() const { return td_; }
+  const Terrain& terrain() const { return terrain_; }
+  /// [m] current height above the terrain.
+  double altitude_m() const { return terrain_.altitude_m(x_.r_mci_m); }
+  /// Set the state directly (tests, e.g. a Kepler orbit).
+  void set_state(const PlantState& x) { x_ = x; }
+
+ private:
+  Scenario sc_;
+  Terrain terrain_;
+  PlantState x_;
+  TouchdownState td_;
+};
+
+/// Initial state from the scenario: at perilune of the landing-preparation orbit, in the plane of
+/// the site meridian, flying south to north, body axis opposite to the velocity, engine off.
+PlantState initial_state(const Scenario& sc);
+
+/// Navigation measurement (what the flight software receives).
+struct NavMeasurement {
+  double t_s = 0.0;
+  Vec3 r_mci_m{0, 0, 0};
+  Vec3 v_mci_mps{0, 0, 0};
+  bool nav_valid = true;
+  double altimeter_m = 0.0;   ///< [m] height above the terrain below (laser/radar altimeter)
+  bool altimeter_valid = true;
+};
+
+/// Navigation sensor: truth plus a constant bias and white Gaussian noise from a seeded,
+/// platform-independent generator (SplitMix64 + Box-Muller), so a seed always gives the same run.
+class NavSensor {
+ public:
+  explicit NavSensor(const Scenario& sc);
+  NavMeasurement measure(const PlantState& x, const Terrain& terrain);
+
+ private:
+  double gauss();
+  SensorConfig cfg_;
+  uint64_t rng_state_;
+  bool have_spare_ = false;
+  double spare_ = 0.0;
+};
+
+}  // namespace sil

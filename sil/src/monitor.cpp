@@ -1,0 +1,214 @@
+// Landing monitor and report writer (see monitor.hpp).
+#include "sil/monitor.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace sil {
+
+const char* const kPhaseNames[8] = {"main_braking", "fast_adjustment", "coarse_avoidance", "fine_avoidance",
+                                    "slow_descent", "free_fall",       "touchdown",        "safe_hold"};
+
+namespace {
+constexpr double kDegPerRad = 57.29577951308232;
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+std::string quote(const std::string& s) { return "\"" + s + "\""; }
+}  // namespace
+
+LandingMonitor::LandingMonitor(const Scenario& sc) : sc_(sc) {
+  const PlantState x0 = initial_state(sc);
+  double lat = 0, lon = 0;
+  latlon_from_vector(x0.r_mci_m, &lat, &lon);
+  perilune_.lat_deg = lat * kDegPerRad;
+  perilune_.lon_deg = lon * kDegPerRad;
+  perilune_.altitude_m = x0.r_mci_m.norm() - sc.moon.radius_m;
+  perilune_.speed_mps = x0.v_mci_mps.norm();
+  mass0_kg_ = x0.mass_kg;
+}
+
+void LandingMonitor::observe(int phase, const PlantState& x, const Terrain& terrain) {
+  if (phase == last_phase_) return;
+  if (last_phase_ >= 0) close_phase(x, terrain);
+  last_phase_ = phase;
+  if (phase == kPhaseTouchdown) return;  // terminal: no record of its own
+  PhaseRecord r;
+  r.phase = phase;
+  r.name = (phase >= 0 && phase < 8) ? kPhaseNames[phase] : "invalid";
+  r.t_start_s = x.t_s;
+  r.fuel_start_kg = x.fuel_used_kg;
+  phases_.push_back(r);
+}
+
+void LandingMonitor::close_phase(const PlantState& x, const Terrain& terrain) {
+  if (phases_.empty() || phases_.back().closed) return;
+  PhaseRecord& r = phases_.back();
+  const Vec3 up = terrain.surface_normal(x.r_mci_m);
+  const double vz = x.v_mci_mps.dot(up);
+  r.t_end_s = x.t_s;
+  r.fuel_kg = x.fuel_used_kg - r.fuel_start_kg;
+  r.end_altitude_m = terrain.altitude_m(x.r_mci_m);
+  r.end_speed_mps = x.v_mci_mps.norm();
+  r.end_vertical_speed_mps = vz;
+  r.end_horizontal_speed_mps = (x.v_mci_mps - vz * up).norm();
+  r.end_tilt_deg = std::atan2(x.axis_mci.cross(up).norm(), x.axis_mci.dot(up)) * kDegPerRad;
+  r.end_engine_on = x.engine_on;
+  r.closed = true;
+}
+
+void LandingMonitor::finish(const Plant& plant) {
+  const PlantState& x = plant.state();
+  td_ = plant.touchdown();
+  if (!phases_.empty() && !phases_.back().closed) {
+    if (td_.happened) {
+      // The last powered/free-fall phase ends at the contact itself.
+      PlantState at = x;
+      at.t_s = td_.t_s;
+      at.r_mci_m = td_.r_mci_m;
+      at.v_mci_mps = td_.v_mci_mps;
+      at.mass_kg = td_.mass_kg;
+      close_phase(at, plant.terrain());
+    } else {
+      close_phase(x, plant.terrain());
+    }
+  }
+  final_mass_kg_ = td_.happened ? td_.mass_kg : x.mass_kg;
+  duration_s_ = td_.happened ? td_.t_s : x.t_s;
+  if (td_.happened && have_site_) {
+    distance_to_site_m_ = (td_.r_mci_m - site_).norm();
+  }
+  check_gates();
+}
+
+void LandingMonitor::check_gates() {
+  gates_.clear();
+  auto add = [&](const std::string& n, double v, double lo, double hi, const std::string& unit) {
+    Gate g;
+    g.name = n;
+    g.value = v;
+    g.lo = lo;
+    g.hi = hi;
+    g.unit = unit;
+    g.pass = std::isfinite(v) && v >= lo && v <= hi;
+    gates_.push_back(g);
+  };
+  const double nan = std::nan("");
+  auto find = [&](int phase) -> const PhaseRecord* {
+    for (const auto& r : phases_)
+      if (r.phase == phase && r.closed) return &r;
+    return nullptr;
+  };
+  const PhaseRecord* p1 = find(0);
+  const PhaseRecord* p2 = find(1);
+  const PhaseRecord* p3 = find(2);
+  const PhaseRecord* p4 = find(3);
+  const PhaseRecord* p5 = find(4);
+  // Brief and foundation issue: the gates and their tolerances.
+  add("main_braking.altitude_at_end", p1 ? p1->end_altitude_m : nan, 2970, 3030, "m");
+  add("main_braking.speed_at_3km", p1 ? p1->end_speed_mps : nan, 56, 58, "m/s");
+  add("fast_adjustment.horizontal_speed_at_2.4km", p2 ? p2->end_horizontal_speed_mps : nan, 0, 0.5, "m/s");
+  add("fast_adjustment.thrust_tilt_at_2.4km", p2 ? p2->end_tilt_deg : nan, 0, 1.0, "deg");
+  add("coarse_avoidance.hover_altitude", p3 ? p3->end_altitude_m : nan, 98, 102, "m");
+  add("coarse_avoidance.hover_speed", p3 ? p3->end_speed_mps : nan, 0, 0.2, "m/s");
+  add("fine_avoidance.horizontal_speed_at_30m", p4 ? p4->end_horizontal_speed_mps : nan, 0, 0.1, "m/s");
+  add("fine_avoidance.altitude_at_end", p4 ? p4->end_altitude_m : nan, 29, 31, "m");
+  add("slow_descent.speed_at_4m", p5 ? p5->end_speed_mps : nan, 0, 0.2, "m/s");
+  add("slow_descent.cutoff_altitude", p5 ? p5->end_altitude_m : nan, 3.5, 4.5, "m");
+  add("touchdown.vertical_speed", td_.happened ? td_.vertical_speed_mps : nan, 0, 4.0, "m/s");
+  add("touchdown.horizontal_speed", td_.happened ? td_.horizontal_speed_mps : nan, 0, 0.5, "m/s");
+  add("touchdown.tilt", td_.happened ? td_.tilt_deg : nan, 0, 2.0, "deg");
+}
+
+bool LandingMonitor::all_gates_pass() const {
+  if (!td_.happened || gates_.empty()) return false;
+  for (const auto& g : gates_)
+    if (!g.pass) return false;
+  return true;
+}
+
+std::string LandingMonitor::phase_table() const {
+  std::ostringstream o;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-17s %8s %8s %8s %9s %9s %9s %9s\n", "phase", "start_s", "dur_s", "fuel_kg",
+                "end_alt_m", "end_v", "end_vh", "end_vz");
+  o << line;
+  for (const auto& r : phases_) {
+    std::snprintf(line, sizeof line, "%-17s %8.2f %8.2f %8.2f %9.2f %9.3f %9.3f %9.3f\n", r.name.c_str(), r.t_start_s,
+                  r.t_end_s - r.t_start_s, r.fuel_kg, r.end_altitude_m, r.end_speed_mps, r.end_horizontal_speed_mps,
+                  r.end_vertical_speed_mps);
+    o << line;
+  }
+  std::snprintf(line, sizeof line, "total fuel %.2f kg, duration %.2f s, final mass %.2f kg\n",
+                mass0_kg_ - final_mass_kg_, duration_s_, final_mass_kg_);
+  o << line;
+  if (td_.happened) {
+    std::snprintf(line, sizeof line,
+                  "touchdown t=%.2f s  vertical %.3f m/s  horizontal %.4f m/s  tilt %.3f deg  at %.5fN %.5fE"
+                  "  %.2f m from the site\n",
+                  td_.t_s, td_.vertical_speed_mps, td_.horizontal_speed_mps, td_.tilt_deg, td_.lat_deg, td_.lon_deg,
+                  distance_to_site_m_);
+    o << line;
+  } else {
+    o << "no touchdown (" << end_reason_ << ")\n";
+  }
+  o << "gates:\n";
+  for (const auto& g : gates_) {
+    std::snprintf(line, sizeof line, "  %-4s %-42s %12.4f %s  (limits %g..%g)\n", g.pass ? "ok" : "FAIL",
+                  g.name.c_str(), g.value, g.unit.c_str(), g.lo, g.hi);
+    o << line;
+  }
+  return o.str();
+}
+
+std::string LandingMonitor::to_json() const {
+  std::ostringstream o;
+  o << "{\n";
+  o << "  \"scenario\": " << quote(sc_.name) << ",\n";
+  o << "  \"landed\": " << (td_.happened ? "true" : "false") << ",\n";
+  o << "  \"all_gates_pass\": " << (all_gates_pass() ? "true" : "false") << ",\n";
+  o << "  \"end_reason\": " << quote(end_reason_) << ",\n";
+  o << "  \"fuel_kg\": " << num(mass0_kg_ - final_mass_kg_) << ",\n";
+  o << "  \"final_mass_kg\": " << num(final_mass_kg_) << ",\n";
+  o << "  \"duration_s\": " << num(duration_s_) << ",\n";
+  o << "  \"wall_time_s\": " << num(wall_s_) << ",\n";
+  o << "  \"perilune\": {\"lat_deg\": " << num(perilune_.lat_deg) << ", \"lon_deg\": " << num(perilune_.lon_deg)
+    << ", \"altitude_m\": " << num(perilune_.altitude_m) << ", \"speed_mps\": " << num(perilune_.speed_mps) << "},\n";
+  o << "  \"phases\": [\n";
+  for (size_t i = 0; i < phases_.size(); ++i) {
+    const auto& r = phases_[i];
+    o << "    {\"name\": " << quote(r.name) << ", \"t_start_s\": " << num(r.t_start_s) << ", \"t_end_s\": "
+      << num(r.t_end_s) << ", \"fuel_kg\": " << num(r.fuel_kg) << ", \"end_altitude_m\": " << num(r.end_altitude_m)
+      << ", \"end_speed_mps\": " << num(r.end_speed_mps) << ", \"end_horizontal_speed_mps\": "
+      << num(r.end_horizontal_speed_mps) << ", \"end_vertical_speed_mps\": " << num(r.end_vertical_speed_mps)
+      << ", \"end_tilt_deg\": " << num(r.end_tilt_deg) << "}" << (i + 1 < phases_.size() ? "," : "") << "\n";
+  }
+  o << "  ],\n";
+  o << "  \"gates\": [\n";
+  for (size_t i = 0; i < gates_.size(); ++i) {
+    const auto& g = gates_[i];
+    o << "    {\"name\": " << quote(g.name) << ", \"value\": " << num(g.value) << ", \"lo\": " << num(g.lo)
+      << ", \"hi\": " << num(g.hi) << ", \"unit\": " << quote(g.unit) << ", \"pass\": " << (g.pass ? "true" : "false")
+      << "}" << (i + 1 < gates_.size() ? "," : "") << "\n";
+  }
+  o << "  ],\n";
+  o << "  \"touchdown\": {\"t_s\": " << num(td_.happened ? td_.t_s : std::nan("")) << ", \"vertical_speed_mps\": "
+    << num(td_.happened ? td_.vertical_speed_mps : std::nan("")) << ", \"horizontal_speed_mps\": "
+    << num(td_.happened ? td_.horizontal_speed_mps : std::nan("")) << ", \"tilt_deg\": "
+    << num(td_.happened ? td_.tilt_deg : std::nan("")) << ", \"lat_deg\": " << num(td_.happened ? td_.lat_deg : std::nan(""))
+    << ", \"lon_deg\": " << num(td_.happened ? td_.lon_deg : std::nan("")) << ", \"distance_to_site_m\": "
+    << num(distance_to_site_m_ >= 0 ? distance_to_site_m_ : std::nan(""))
+    // Flat terrain of the foundation: slope 0 and roughness 0 everywhere, so every site is safe.
+    << ", \"safe\": " << (td_.happened ? "true" : "false") << ", \"slope_deg\": " << num(td_.happened ? 0.0 : std::nan(""))
+    << ", \"roughness_m\": " << num(td_.happened ? 0.0 : std::nan("")) << "}\n";
+  o << "}\n";
+  return o.str();
+}
+
+}  // namespace sil

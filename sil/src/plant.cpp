@@ -1,0 +1,224 @@
+// Lander translational dynamics: central gravity, variable mass, engine limits, a slew-rate
+// limited thrust axis, RK4 with the command held over the step, touchdown detection.
+//
+// Plant conventions (beyond the header):
+// - The thrust axis is slewed first, then held over the whole step.
+// - A non-finite commanded direction (or one of ~zero norm) keeps the current axis.
+// - A non-finite commanded thrust with engine_on is treated as engine off for that step.
+// - Guard: a step whose burn would leave less than kMinMass_kg is flown engine off. The
+//   scenario has no dry mass; the guard only keeps m > 0 so the dynamics stay finite.
+// - Touchdown: the first step that ends with altitude <= 0 (having started above 0) is
+//   re-integrated with a shorter RK4 step found by bisection to get the contact. A step that
+//   starts at or below the terrain is a touchdown at the start of the step. A dip below the
+//   terrain that recovers inside one step is not seen (steps are 0.02 s, the terrain flat).
+// - After touchdown the vehicle is frozen on the ground; step() only advances t.
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "sil/plant.hpp"
+
+namespace sil {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;      ///< [rad/deg]
+constexpr double kMinMass_kg = 1.0;       ///< [kg] plant guard, see the file comment
+constexpr int kBisectIterations = 40;     ///< contact time to dt * 2^-40
+constexpr double kParallelEps = 1e-12;    ///< [-] |a x b| below this: (anti)parallel
+
+/// Integrated part of the state.
+struct Dyn {
+  Vec3 r;    ///< [m] MCI
+  Vec3 v;    ///< [m/s] MCI
+  double m;  ///< [kg]
+};
+
+/// Forces held over a step.
+struct Forcing {
+  double gm_m3ps2;   ///< [m^3/s^2]
+  double thrust_N;   ///< [N]
+  double ve_mps;     ///< [m/s] effective exhaust velocity
+  Vec3 axis;         ///< [-] unit thrust direction, MCI
+};
+
+Dyn derivative(const Dyn& x, const Forcing& f) {
+  const double rn = x.r.norm();
+  const Vec3 a = -f.gm_m3ps2 / (rn * rn * rn) * x.r + (f.thrust_N / x.m) * f.axis;
+  return Dyn{x.v, a, -f.thrust_N / f.ve_mps};
+}
+
+/// x + h * d
+Dyn add(const Dyn& x, const Dyn& d, double h) {
+  return Dyn{x.r + h * d.r, x.v + h * d.v, x.m + h * d.m};
+}
+
+/// One classical RK4 step of length h [s].
+Dyn rk4(const Dyn& x, const Forcing& f, double h) {
+  const Dyn k1 = derivative(x, f);
+  const Dyn k2 = derivative(add(x, k1, 0.5 * h), f);
+  const Dyn k3 = derivative(add(x, k2, 0.5 * h), f);
+  const Dyn k4 = derivative(add(x, k3, h), f);
+  return Dyn{x.r + (h / 6.0) * (k1.r + 2.0 * k2.r + 2.0 * k3.r + k4.r),
+             x.v + (h / 6.0) * (k1.v + 2.0 * k2.v + 2.0 * k3.v + k4.v),
+             x.m + (h / 6.0) * (k1.m + 2.0 * k2.m + 2.0 * k3.m + k4.m)};
+}
+
+bool finite(const Vec3& v) { return v.allFinite(); }
+
+/// [rad] angle between two vectors (robust near 0 and pi).
+double angle_between(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
+
+/// A unit vector perpendicular to the unit `a`, chosen deterministically (the MCI basis vector
+/// least aligned with `a`, crossed with it).
+Vec3 perpendicular(const Vec3& a) {
+  Eigen::Index i = 0;
+  a.cwiseAbs().minCoeff(&i);
+  return a.cross(Vec3::Unit(i)).normalized();
+}
+
+/// Rotates the unit `axis` toward `cmd` by at most `max_rad` along the great circle.
+Vec3 slew(const Vec3& axis, const Vec3& cmd, double max_rad) {
+  const double cn = cmd.norm();
+  if (!finite(cmd) || !(cn > kParallelEps)) return axis;
+  const Vec3 target = cmd / cn;
+  const double ang = angle_between(axis, target);
+  if (ang <= max_rad) return target;
+  const Vec3 c = axis.cross(target);
+  const double cnorm = c.norm();
+  // k: unit rotation axis, perpendicular to `axis`; antiparallel -> a fixed perpendicular.
+  const Vec3 k = cnorm > kParallelEps ? Vec3(c / cnorm) : perpendicular(axis);
+  // Rodrigues with k . axis = 0.
+  return (std::cos(max_rad) * axis + std::sin(max_rad) * k.cross(axis)).normalized();
+}
+
+/// [N] thrust of the step after limits; 0 when off (or when the command is not finite).
+double engine_thrust(const EngineCommand& cmd, const VehicleConfig& veh) {
+  if (!cmd.engine_on || !std::isfinite(cmd.thrust_N)) return 0.0;
+  return std::clamp(cmd.thrust_N, veh.thrust_min_N, veh.thrust_max_N);
+}
+
+/// Current axis as a unit vector; an unusable one (zero, NaN) is replaced by the command's.
+Vec3 current_axis(const Vec3& axis, const Vec3& cmd) {
+  const double n = axis.norm();
+  if (finite(axis) && n > kParallelEps) return axis / n;
+  const double cn = cmd.norm();
+  if (finite(cmd) && cn > kParallelEps) return cmd / cn;
+  return Vec3(0, 0, 1);
+}
+
+/// Stores an integrated state into the plant state (fuel used from the mass change).
+void store(PlantState& x, const Dyn& d, double t_s) {
+  x.fuel_used_kg += x.mass_kg - d.m;
+  x.r_mci_m = d.r;
+  x.v_mci_mps = d.v;
+  x.mass_kg = d.m;
+  x.t_s = t_s;
+}
+
+/// Touchdown record of the contact state `xc` at `t_s` with body axis `axis`.
+TouchdownState contact(const Terrain& terrain, const Dyn& xc, const Vec3& axis, double t_s) {
+  const Vec3 up = terrain.surface_normal(xc.r);
+  const double v_up_mps = xc.v.dot(up);
+  TouchdownState td;
+  td.happened = true;
+  td.t_s = t_s;
+  td.r_mci_m = xc.r - terrain.altitude_m(xc.r) * up;  // on the terrain, straight below
+  td.v_mci_mps = xc.v;
+  td.vertical_speed_mps = -v_up_mps;
+  td.horizontal_speed_mps = (xc.v - v_up_mps * up).norm();
+  td.tilt_deg = angle_between(axis, up) / kDeg;
+  td.mass_kg = xc.m;
+  double lat = 0.0, lon = 0.0;
+  latlon_from_vector(td.r_mci_m, &lat, &lon);
+  td.lat_deg = lat / kDeg;
+  td.lon_deg = lon / kDeg;
+  return td;
+}
+
+/// [-] fraction of the step h at which the RK4 solution from x0 (above the terrain) reaches
+/// it, by bisection; `xc` receives the state there (at or just below the terrain).
+double contact_fraction(const Terrain& terrain, const Dyn& x0, const Forcing& f, double h,
+                        Dyn* xc) {
+  double lo = 0.0, hi = 1.0;
+  *xc = rk4(x0, f, h);
+  for (int i = 0; i < kBisectIterations; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    const Dyn xm = rk4(x0, f, mid * h);
+    if (terrain.altitude_m(xm.r) > 0.0) {
+      lo = mid;
+    } else {
+      hi = mid;
+      *xc = xm;
+    }
+  }
+  return hi;
+}
+
+}  // namespace
+
+Plant::Plant(const Scenario& sc) : sc_(sc), terrain_(sc) {
+  validate_scenario(sc);
+  x_ = initial_state(sc);
+}
+
+PlantState initial_state(const Scenario& sc) {
+  validate_scenario(sc);
+  const double rp_m = sc.moon.radius_m + sc.orbit.perilune_alt_m;
+  const double ra_m = sc.moon.radius_m + sc.orbit.apolune_alt_m;
+  const double a_m = 0.5 * (rp_m + ra_m);
+  const double vp_mps = std::sqrt(sc.moon.gm_m3ps2 * (2.0 / rp_m - 1.0 / a_m));  // vis-viva
+  const double lat = (sc.site.lat_deg - sc.orbit.downrange_deg) * kDeg;
+  const double lon = sc.site.lon_deg * kDeg;
+  // d(unit_from_latlon)/d(lat): local north, the direction of a south-to-north meridian pass.
+  const Vec3 north(-std::sin(lat) * std::cos(lon), -std::sin(lat) * std::sin(lon), std::cos(lat));
+  PlantState x;
+  x.t_s = 0.0;
+  x.r_mci_m = rp_m * unit_from_latlon(lat, lon);
+  x.v_mci_mps = vp_mps * north;
+  x.mass_kg = sc.vehicle.mass_kg;
+  x.axis_mci = -north;
+  x.engine_on = false;
+  x.thrust_N = 0.0;
+  x.fuel_used_kg = 0.0;
+  return x;
+}
+
+void Plant::step(const EngineCommand& cmd, double dt_s) {
+  if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
+    throw std::invalid_argument("Plant::step: dt_s must be finite and > 0");
+  }
+  const double t0_s = x_.t_s;
+  if (td_.happened) {  // on the ground: only the clock runs
+    x_.t_s = t0_s + dt_s;
+    x_.engine_on = false;
+    x_.thrust_N = 0.0;
+    return;
+  }
+  // (a) pointing, then (b) engine; both held over the step.
+  const Vec3 axis0 = current_axis(x_.axis_mci, cmd.dir_mci);
+  x_.axis_mci = slew(axis0, cmd.dir_mci, sc_.vehicle.slew_rate_dps * kDeg * dt_s);
+  const double ve_mps = sc_.vehicle.exhaust_vel_mps;
+  double thrust_N = engine_thrust(cmd, sc_.vehicle);
+  if (x_.mass_kg - thrust_N / ve_mps * dt_s < kMinMass_kg) thrust_N = 0.0;  // plant guard
+  x_.thrust_N = thrust_N;
+  x_.engine_on = thrust_N > 0.0;
+  const Forcing f{sc_.moon.gm_m3ps2, thrust_N, ve_mps, x_.axis_mci};
+
+  // (c) RK4, (d) touchdown.
+  const Dyn x0{x_.r_mci_m, x_.v_mci_mps, x_.mass_kg};
+  double t_contact_s = t0_s;
+  Dyn xc = x0;
+  if (terrain_.altitude_m(x0.r) > 0.0) {
+    const Dyn x1 = rk4(x0, f, dt_s);
+    if (terrain_.altitude_m(x1.r) > 0.0) {
+      store(x_, x1, t0_s + dt_s);
+      return;
+    }
+    t_contact_s = t0_s + contact_fraction(terrain_, x0, f, dt_s, &xc) * dt_s;
+  }
+  td_ = contact(terrain_, xc, x_.axis_mci, t_contact_s);
+  store(x_, Dyn{td_.r_mci_m, Vec3::Zero(), xc.m}, t0_s + dt_s);  // frozen on the ground
+}
+
+}  // namespace sil

@@ -1,0 +1,419 @@
+// Scenario files: a TOML subset, one `key = value` per line.
+//
+//   # comment                    (also after a value)
+//   name = "text"                top level, before any section
+//   [section]                    moon, site, orbit, vehicle, sensors, sim, hazard
+//   key = 1.5e3                  number (int or float, optional exponent)
+//   key = true                   boolean (no field uses one yet; accepted by the grammar)
+//   key = "text"                 double-quoted string, escapes \" \\ \n \t
+//
+// Keys are the struct field names of sil/scenario.hpp. Missing keys keep their defaults. Every
+// error is a std::runtime_error "path:line: message"; line 0 means the file as a whole.
+#include "sil/scenario.hpp"
+
+#include <sys/stat.h>
+
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace sil {
+namespace {
+
+// ---------------------------------------------------------------- field table
+
+enum class FieldType { Number, Integer, String };
+
+/// One assignable field: "section.key" and where it lives in a Scenario.
+struct Field {
+  FieldType type;
+  double* number = nullptr;
+  unsigned long long* integer = nullptr;
+  std::string* text = nullptr;
+};
+
+Field num(double* p) { return Field{FieldType::Number, p, nullptr, nullptr}; }
+Field uint(unsigned long long* p) { return Field{FieldType::Integer, nullptr, p, nullptr}; }
+Field str(std::string* p) { return Field{FieldType::String, nullptr, nullptr, p}; }
+
+/// Every key of the file format, "section.key" (top-level keys have no section: "name").
+std::map<std::string, Field> field_table(Scenario& sc) {
+  return {
+      {"name", str(&sc.name)},
+      {"moon.radius_m", num(&sc.moon.radius_m)},
+      {"moon.gm_m3ps2", num(&sc.moon.gm_m3ps2)},
+      {"site.lat_deg", num(&sc.site.lat_deg)},
+      {"site.lon_deg", num(&sc.site.lon_deg)},
+      {"site.elevation_m", num(&sc.site.elevation_m)},
+      {"orbit.perilune_alt_m", num(&sc.orbit.perilune_alt_m)},
+      {"orbit.apolune_alt_m", num(&sc.orbit.apolune_alt_m)},
+      {"orbit.downrange_deg", num(&sc.orbit.downrange_deg)},
+      {"vehicle.mass_kg", num(&sc.vehicle.mass_kg)},
+      {"vehicle.exhaust_vel_mps", num(&sc.vehicle.exhaust_vel_mps)},
+      {"vehicle.thrust_min_N", num(&sc.vehicle.thrust_min_N)},
+      {"vehicle.thrust_max_N", num(&sc.vehicle.thrust_max_N)},
+      {"vehicle.slew_rate_dps", num(&sc.vehicle.slew_rate_dps)},
+      {"sensors.seed", uint(&sc.sensors.seed)},
+      {"sensors.pos_sigma_m", num(&sc.sensors.pos_sigma_m)},
+      {"sensors.vel_sigma_mps", num(&sc.sensors.vel_sigma_mps)},
+      {"sensors.pos_bias_m", num(&sc.sensors.pos_bias_m)},
+      {"sensors.vel_bias_mps", num(&sc.sensors.vel_bias_mps)},
+      {"sensors.alt_sigma_m", num(&sc.sensors.alt_sigma_m)},
+      {"sensors.alt_bias_m", num(&sc.sensors.alt_bias_m)},
+      {"sensors.alt_max_range_m", num(&sc.sensors.alt_max_range_m)},
+      {"sim.dt_s", num(&sc.sim.dt_s)},
+      {"sim.t_max_s", num(&sc.sim.t_max_s)},
+      {"hazard.coarse_east_m", num(&sc.hazard.coarse_east_m)},
+      {"hazard.coarse_north_m", num(&sc.hazard.coarse_north_m)},
+      {"hazard.coarse_latency_s", num(&sc.hazard.coarse_latency_s)},
+      {"hazard.fine_east_m", num(&sc.hazard.fine_east_m)},
+      {"hazard.fine_north_m", num(&sc.hazard.fine_north_m)},
+      {"hazard.fine_latency_s", num(&sc.hazard.fine_latency_s)},
+  };
+}
+
+bool known_section(const std::string& s) {
+  static const char* const kSections[] = {"moon", "site", "orbit", "vehicle",
+                                          "sensors", "sim", "hazard"};
+  for (const char* k : kSections) {
+    if (s == k) return true;
+  }
+  return false;
+}
+
+// ---------------------------------------------------------------- range checks
+
+/// A failed range check: the message and the keys it concerns (to find the line in a file).
+struct RangeError {
+  std::string message;
+  std::vector<std::string> keys;
+};
+
+std::string fmt(double x) {
+  std::ostringstream os;
+  os.precision(17);
+  os << x;
+  return os.str();
+}
+
+/// Appends an error when `ok` is false. Comparisons are written so that NaN fails them.
+void require(std::vector<RangeError>& errs, bool ok, const std::string& key, double value,
+             const std::string& rule, std::vector<std::string> also = {}) {
+  if (ok) return;
+  also.insert(also.begin(), key);
+  errs.push_back({key + " = " + fmt(value) + " out of range: must be " + rule, also});
+}
+
+void check_moon_site(const Scenario& sc, std::vector<RangeError>& e) {
+  const auto& m = sc.moon;
+  const auto& s = sc.site;
+  require(e, m.radius_m > 0 && std::isfinite(m.radius_m), "moon.radius_m", m.radius_m, "> 0");
+  require(e, m.gm_m3ps2 > 0 && std::isfinite(m.gm_m3ps2), "moon.gm_m3ps2", m.gm_m3ps2, "> 0");
+  require(e, std::fabs(s.lat_deg) <= 90.0, "site.lat_deg", s.lat_deg, "in [-90, 90]");
+  require(e, std::fabs(s.lon_deg) <= 180.0, "site.lon_deg", s.lon_deg, "in [-180, 180]");
+  require(e, std::fabs(s.elevation_m) <= 20000.0, "site.elevation_m", s.elevation_m,
+          "in [-20000, 20000] m");
+}
+
+void check_orbit(const Scenario& sc, std::vector<RangeError>& e) {
+  const auto& o = sc.orbit;
+  require(e, o.perilune_alt_m > 0 && std::isfinite(o.perilune_alt_m), "orbit.perilune_alt_m",
+          o.perilune_alt_m, "> 0");
+  require(e, o.apolune_alt_m >= o.perilune_alt_m && std::isfinite(o.apolune_alt_m),
+          "orbit.apolune_alt_m", o.apolune_alt_m,
+          ">= orbit.perilune_alt_m (" + fmt(o.perilune_alt_m) + ")", {"orbit.perilune_alt_m"});
+  require(e, o.downrange_deg >= 0 && o.downrange_deg < 90.0, "orbit.downrange_deg",
+          o.downrange_deg, "in [0, 90) deg");
+}
+
+void check_vehicle(const Scenario& sc, std::vector<RangeError>& e) {
+  const auto& v = sc.vehicle;
+  require(e, v.mass_kg > 0 && std::isfinite(v.mass_kg), "vehicle.mass_kg", v.mass_kg, "> 0");
+  require(e, v.exhaust_vel_mps > 0 && std::isfinite(v.exhaust_vel_mps), "vehicle.exhaust_vel_mps",
+          v.exhaust_vel_mps, "> 0");
+  require(e, v.thrust_min_N > 0, "vehicle.thrust_min_N", v.thrust_min_N, "> 0");
+  require(e, v.thrust_min_N <= v.thrust_max_N && std::isfinite(v.thrust_max_N),
+          "vehicle.thrust_min_N", v.thrust_min_N,
+          "<= vehicle.thrust_max_N (" + fmt(v.thrust_max_N) + ")", {"vehicle.thrust_max_N"});
+  require(e, v.slew_rate_dps > 0 && std::isfinite(v.slew_rate_dps), "vehicle.slew_rate_dps",
+          v.slew_rate_dps, "> 0");
+}
+
+void check_sensors(const Scenario& sc, std::vector<RangeError>& e) {
+  const auto& s = sc.sensors;
+  const char* kNonNeg = ">= 0";
+  require(e, s.pos_sigma_m >= 0 && std::isfinite(s.pos_sigma_m), "sensors.pos_sigma_m",
+          s.pos_sigma_m, kNonNeg);
+  require(e, s.vel_sigma_mps >= 0 && std::isfinite(s.vel_sigma_mps), "sensors.vel_sigma_mps",
+          s.vel_sigma_mps, kNonNeg);
+  require(e, s.alt_sigma_m >= 0 && std::isfinite(s.alt_sigma_m), "sensors.alt_sigma_m",
+          s.alt_sigma_m, kNonNeg);
+  require(e, s.alt_max_range_m >= 0 && std::isfinite(s.alt_max_range_m),
+          "sensors.alt_max_range_m", s.alt_max_range_m, kNonNeg);
+  require(e, std::isfinite(s.pos_bias_m), "sensors.pos_bias_m", s.pos_bias_m, "finite");
+  require(e, std::isfinite(s.vel_bias_mps), "sensors.vel_bias_mps", s.vel_bias_mps, "finite");
+  require(e, std::isfinite(s.alt_bias_m), "sensors.alt_bias_m", s.alt_bias_m, "finite");
+}
+
+void check_sim_hazard(const Scenario& sc, std::vector<RangeError>& e) {
+  const auto& s = sc.sim;
+  const auto& h = sc.hazard;
+  require(e, s.dt_s > 0 && s.dt_s <= 1.0, "sim.dt_s", s.dt_s, "in (0, 1] s");
+  require(e, s.t_max_s > 0 && std::isfinite(s.t_max_s), "sim.t_max_s", s.t_max_s, "> 0");
+  require(e, h.coarse_latency_s >= 0 && std::isfinite(h.coarse_latency_s),
+          "hazard.coarse_latency_s", h.coarse_latency_s, ">= 0");
+  require(e, h.fine_latency_s >= 0 && std::isfinite(h.fine_latency_s), "hazard.fine_latency_s",
+          h.fine_latency_s, ">= 0");
+  require(e, std::isfinite(h.coarse_east_m), "hazard.coarse_east_m", h.coarse_east_m, "finite");
+  require(e, std::isfinite(h.coarse_north_m), "hazard.coarse_north_m", h.coarse_north_m,
+          "finite");
+  require(e, std::isfinite(h.fine_east_m), "hazard.fine_east_m", h.fine_east_m, "finite");
+  require(e, std::isfinite(h.fine_north_m), "hazard.fine_north_m", h.fine_north_m, "finite");
+}
+
+std::vector<RangeError> range_errors(const Scenario& sc) {
+  std::vector<RangeError> e;
+  check_moon_site(sc, e);
+  check_orbit(sc, e);
+  check_vehicle(sc, e);
+  check_sensors(sc, e);
+  check_sim_hazard(sc, e);
+  return e;
+}
+
+// ---------------------------------------------------------------- lexical helpers
+
+std::string trim(const std::string& s) {
+  const char* ws = " \t\r";
+  const size_t b = s.find_first_not_of(ws);
+  if (b == std::string::npos) return "";
+  const size_t e = s.find_last_not_of(ws);
+  return s.substr(b, e - b + 1);
+}
+
+/// Text up to an unquoted '#', trimmed (for lines that are not `key = "string"`).
+std::string strip_comment(const std::string& s) {
+  const size_t h = s.find('#');
+  return trim(h == std::string::npos ? s : s.substr(0, h));
+}
+
+bool is_bare_key(const std::string& k) {
+  if (k.empty()) return false;
+  for (char c : k) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+/// A parsed right-hand side.
+struct Value {
+  enum Kind { Number, Bool, String } kind = Number;
+  std::string token;  ///< number token (Number), the text (String), "true"/"false" (Bool)
+  const char* kind_name() const {
+    return kind == Number ? "a number" : kind == Bool ? "a boolean" : "a string";
+  }
+};
+
+/// Parses the quoted string starting at rhs[0] == '"'; the rest of the line must be a comment.
+Value parse_string(const std::string& rhs) {
+  Value v;
+  v.kind = Value::String;
+  size_t i = 1;
+  for (; i < rhs.size() && rhs[i] != '"'; ++i) {
+    char c = rhs[i];
+    if (c == '\\') {
+      if (++i >= rhs.size()) break;
+      switch (rhs[i]) {
+        case '"': c = '"'; break;
+        case '\\': c = '\\'; break;
+        case 'n': c = '\n'; break;
+        case 't': c = '\t'; break;
+        default: throw std::runtime_error(std::string("unknown escape \\") + rhs[i] + " in string");
+      }
+    }
+    v.token += c;
+  }
+  if (i >= rhs.size()) throw std::runtime_error("unterminated string");
+  const std::string rest = trim(rhs.substr(i + 1));
+  if (!rest.empty() && rest[0] != '#') {
+    throw std::runtime_error("unexpected text after the string: '" + rest + "'");
+  }
+  return v;
+}
+
+Value parse_value(const std::string& rhs_raw) {
+  const std::string rhs = trim(rhs_raw);
+  if (!rhs.empty() && rhs[0] == '"') return parse_string(rhs);
+  Value v;
+  v.token = strip_comment(rhs);
+  if (v.token.empty()) throw std::runtime_error("missing value");
+  if (v.token == "true" || v.token == "false") v.kind = Value::Bool;
+  return v;
+}
+
+bool is_nonfinite_word(std::string t) {
+  if (!t.empty() && (t[0] == '+' || t[0] == '-')) t.erase(0, 1);
+  for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return t == "nan" || t == "inf" || t == "infinity";
+}
+
+/// Decimal number token: strtod must consume all of it and the result must be finite.
+double to_number(const std::string& t) {
+  if (is_nonfinite_word(t)) throw std::runtime_error("non-finite number '" + t + "'");
+  for (char c : t) {
+    const bool ok = (c >= '0' && c <= '9') || c == '+' || c == '-' || c == '.' || c == 'e' ||
+                    c == 'E';
+    if (!ok) throw std::runtime_error("bad number '" + t + "'");
+  }
+  errno = 0;
+  char* end = nullptr;
+  const double x = std::strtod(t.c_str(), &end);
+  if (end == t.c_str() || *end != '\0') throw std::runtime_error("bad number '" + t + "'");
+  if (!std::isfinite(x)) throw std::runtime_error("non-finite number '" + t + "' (overflow)");
+  return x;
+}
+
+/// Non-negative decimal integer token (digits only), within unsigned long long.
+unsigned long long to_integer(const std::string& t) {
+  if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos) {
+    throw std::runtime_error("expects a non-negative integer, got '" + t + "'");
+  }
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long x = std::strtoull(t.c_str(), &end, 10);
+  if (*end != '\0' || errno == ERANGE) throw std::runtime_error("integer '" + t + "' out of range");
+  return x;
+}
+
+void assign(const std::string& key, const Field& f, const Value& v) {
+  const bool want_string = f.type == FieldType::String;
+  if ((v.kind == Value::String) != want_string || v.kind == Value::Bool) {
+    throw std::runtime_error(key + " expects " + (want_string ? "a string" : "a number") +
+                             ", got " + v.kind_name());
+  }
+  switch (f.type) {
+    case FieldType::String: *f.text = v.token; break;
+    case FieldType::Number: *f.number = to_number(v.token); break;
+    case FieldType::Integer: *f.integer = to_integer(v.token); break;
+  }
+}
+
+// ---------------------------------------------------------------- parser
+
+class Parser {
+ public:
+  Parser(const std::string& path, Scenario& sc) : path_(path), fields_(field_table(sc)) {}
+
+  void line(int lineno, const std::string& raw) {
+    lineno_ = lineno;
+    try {
+      parse_line(raw);
+    } catch (const std::runtime_error& e) {
+      fail(lineno, e.what());
+    }
+  }
+
+  /// Line of the first of `keys` set in the file, 0 if none was.
+  int line_of(const std::vector<std::string>& keys) const {
+    for (const auto& k : keys) {
+      auto it = key_lines_.find(k);
+      if (it != key_lines_.end()) return it->second;
+    }
+    return 0;
+  }
+
+  [[noreturn]] void fail(int lineno, const std::string& msg) const {
+    throw std::runtime_error(path_ + ":" + std::to_string(lineno) + ": " + msg);
+  }
+
+ private:
+  void parse_line(const std::string& raw) {
+    const std::string s = trim(raw);
+    if (s.empty() || s[0] == '#') return;
+    if (s[0] == '[') return section(s);
+    const size_t eq = s.find('=');
+    if (eq == std::string::npos) throw std::runtime_error("malformed line (expected key = value)");
+    const std::string key = trim(s.substr(0, eq));
+    if (!is_bare_key(key)) throw std::runtime_error("malformed key '" + key + "'");
+    const std::string full = section_.empty() ? key : section_ + "." + key;
+    auto it = fields_.find(full);
+    if (it == fields_.end()) {
+      throw std::runtime_error("unknown key '" + key + "' in " +
+                               (section_.empty() ? std::string("the top level")
+                                                 : "section [" + section_ + "]"));
+    }
+    auto seen = key_lines_.find(full);
+    if (seen != key_lines_.end()) {
+      throw std::runtime_error("duplicate key '" + full + "' (first set on line " +
+                               std::to_string(seen->second) + ")");
+    }
+    assign(full, it->second, parse_value(s.substr(eq + 1)));
+    key_lines_[full] = lineno_;
+  }
+
+  void section(const std::string& s) {
+    const size_t close = s.find(']');
+    if (close == std::string::npos) throw std::runtime_error("malformed section header (no ']')");
+    const std::string rest = trim(s.substr(close + 1));
+    if (!rest.empty() && rest[0] != '#') {
+      throw std::runtime_error("unexpected text after the section header: '" + rest + "'");
+    }
+    const std::string name = trim(s.substr(1, close - 1));
+    if (!known_section(name)) throw std::runtime_error("unknown section [" + name + "]");
+    auto seen = section_lines_.find(name);
+    if (seen != section_lines_.end()) {
+      throw std::runtime_error("duplicate section [" + name + "] (first on line " +
+                               std::to_string(seen->second) + ")");
+    }
+    section_lines_[name] = lineno_;
+    section_ = name;
+  }
+
+  std::string path_;
+  std::map<std::string, Field> fields_;
+  std::map<std::string, int> key_lines_;
+  std::map<std::string, int> section_lines_;
+  std::string section_;
+  int lineno_ = 0;
+};
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+    throw std::runtime_error(path + ":0: cannot open scenario file (it is a directory)");
+  }
+  std::ifstream in(path);
+  if (!in) {
+    throw std::runtime_error(path + ":0: cannot open scenario file (" + std::strerror(errno) + ")");
+  }
+  Scenario sc;
+  Parser parser(path, sc);
+  std::string raw;
+  int lineno = 0;
+  while (std::getline(in, raw)) parser.line(++lineno, raw);
+  if (in.bad()) parser.fail(lineno, "cannot read scenario file (read error)");
+  const std::vector<RangeError> errs = range_errors(sc);
+  if (!errs.empty()) parser.fail(parser.line_of(errs.front().keys), errs.front().message);
+  return sc;
+}
+
+void validate_scenario(const Scenario& sc) {
+  const std::vector<RangeError> errs = range_errors(sc);
+  if (errs.empty()) return;
+  std::string msg = "invalid scenario '" + sc.name + "': " + errs.front().message;
+  if (errs.size() > 1) msg += " (and " + std::to_string(errs.size() - 1) + " more)";
+  throw std::runtime_error(msg);
+}
+
+}  // namespace sil

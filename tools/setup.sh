@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Idempotent set-up for a fresh Debian 12 machine: the Debian packages the build needs and
+# a Python venv (.venv) for the tools. Installs only what is missing and says what it installs.
+# Called by the Makefile through build/.setup-stamp; safe to run by hand at any time.
+set -euo pipefail
+top=$(cd "$(dirname "$0")/.." && pwd)
+cd "$top"
+
+# Debian packages, each with why we need it.
+pkgs=(
+  build-essential   # gcc/g++/make: fsw (C11), plant and hazard (C++17)
+  pkg-config        # locating Eigen, LCM, OpenCV, cmocka
+  libcmocka-dev     # unit tests of the flight code
+  libeigen3-dev     # plant dynamics (SIL harness only)
+  liblcm-dev        # LCM C/C++ library and headers
+  liblcm-bin        # lcm-gen, lcm-logger, lcm-logplayer
+  liblcm-java       # lcm.jar for lcm-spy and Java types
+  libglib2.0-dev    # needed by Debian's lcm.pc
+  libopencv-dev     # hazard detection
+  default-jdk-headless # javac/jar for the lcm-spy types jar
+  iproute2          # private network namespaces for LCM tests
+  util-linux        # unshare
+  python3-venv      # the tools venv
+)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing Debian packages: ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  echo "setup: Debian packages installed"
+else
+  echo "setup: Debian packages present (${#pkgs[@]} checked)"
+fi
+
+# Python venv for the tools (table generator, plotter, system tests).
+py=${PYTHON:-python3}
+if [ ! -x .venv/bin/python ]; then
+  echo "setup: creating Python venv .venv with $($py --version 2>&1)"
+  "$py" -m venv .venv
+fi
+req=tools/requirements.txt
+stamp=.venv/.requirements.sha
+want=$(sha256sum "$req" | cut -d' ' -f1)
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
+  echo "setup: installing Python packages from $req into .venv"
+  .venv/bin/python -m pip install -q --upgrade pip >/dev/null
+  .venv/bin/python -m pip install -q -r "$req"
+  echo "$want" > "$stamp"
+else
+  echo "setup: Python venv up to date"
+fi
+echo "setup: done"
