@@ -196,8 +196,13 @@ static bool run_braking(const fsw_config_t *cfg, fsw_state_t *st, const nav_deri
     bi.speed_mps = nav->speed_mps;
     bi.up_mci = nav->up_mci;
     bi.vh_mci_mps = nav->vh_mci_mps;
+    bi.radius_m = nav->radius_m;
     bi.mass_kg = st->mass_est_kg;
-    const bool ok = braking_step(&cfg->braking, &st->braking, &bi, &bo);
+    braking_config_t bc = cfg->braking;
+    bc.gate_alt_m = cfg->braking_end_alt_m;
+    bc.gate_speed_mps = cfg->braking_end_speed_mps;
+    bc.gravity_mps2 = cfg->moon_gm_m3ps2 / (nav->radius_m * nav->radius_m);
+    const bool ok = braking_step(&bc, &st->braking, &bi, &bo);
     if (ok) {
         cmd->engine_on = true;
         cmd->thrust_N = bo.thrust_N;

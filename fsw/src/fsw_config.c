@@ -53,6 +53,11 @@ void fsw_config_default(fsw_config_t *cfg)
     cfg->braking.loop_zeta = 1.0;              /* design: critically damped */
     cfg->braking.dpitch_max_deg = 20.0;        /* design: correction authority */
     cfg->braking.min_hspeed_mps = 0.5;         /* design */
+    cfg->braking.terminal_speed_mps = 250.0;   /* design: last ~35 s of the burn target the gate */
+    cfg->braking.terminal_tgo_min_s = 3.0;     /* design */
+    cfg->braking.gate_alt_m = 3000.0;          /* set from braking_end_alt_m in fsw_step */
+    cfg->braking.gate_speed_mps = 57.0;        /* set from braking_end_speed_mps in fsw_step */
+    cfg->braking.gravity_mps2 = 1.62;          /* set from GM and |r| in fsw_step */
     cfg->braking_end_alt_m = 3000.0;           /* brief: main braking ends at 3 km */
     cfg->braking_end_speed_mps = 57.0;         /* brief: speed 57 m/s at 3 km */
 

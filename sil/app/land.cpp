@@ -83,32 +83,6 @@ class ScriptedHazard {
   fsw_site_t site_{};
 };
 
-void debug_plan(const fsw_config_t& cfg, const fsw_state_t& st, const sil::Plant& plant) {
-  const auto& x = plant.state();
-  vec3_t r = to_c(x.r_mci_m), v = to_c(x.v_mci_mps);
-  vec3_t g = vec3_scale(r, -cfg.moon_gm_m3ps2 / std::pow(vec3_norm(r), 3));
-  vec3_t a = vec3_add(g, vec3_scale(st.axis_mci, st.cmd_thrust_N / st.mass_est_kg));
-  vec3_t p, vv, aa;
-  divert_to_frame(&st.frame, r, v, a, &p, &vv, &aa);
-  plan_bc_t bc;
-  const fsw_descent_law_t* law = st.phase == 1 ? &cfg.fast_law : &cfg.coarse_law;
-  divert_horizontal_bc(st.phase == 1 ? DIVERT_NULL_VELOCITY : DIVERT_TO_SITE, p, vv, aa, &bc);
-  divert_vertical_bc(p, vv, aa, st.phase == 1 ? cfg.fast_end_alt_m : cfg.hover_alt_m, st.phase == 1 ? cfg.fast_end_vz_mps : 0, 0, st.phase == 1 ? PLAN_END_FREE_POS : PLAN_END_FIXED, &bc);
-  tgo_limits_t lim{law->speed_limit_mps, cfg.thrust_min_N, cfg.thrust_max_N, law->thrust_lo_margin, law->thrust_hi_margin,
-                   law->tilt_max_deg, cfg.slew_rate_dps * cfg.slew_margin, law->tgo_min_s, law->tgo_max_s};
-  vec3_t ge = vec3_to_enu(&st.frame.enu, g);
-  std::printf("DBG p=(%.1f %.1f %.1f) v=(%.2f %.2f %.2f) a=(%.3f %.3f %.3f) m=%.1f\n", p.x, p.y, p.z, vv.x, vv.y, vv.z, aa.x, aa.y, aa.z, st.mass_est_kg);
-  for (double T = 2; T < 300; T *= 1.25) {
-    plan_t pl;
-    plan_solve(&bc, T, &pl);
-    lim.slew_max_dps = 1e9; double v_noslew = plan_violation(&lim, &pl, st.mass_est_kg, ge, vv.z);
-    lim.slew_max_dps = cfg.slew_rate_dps * cfg.slew_margin; lim.tilt_max_deg = 90;
-    double v_notilt = plan_violation(&lim, &pl, st.mass_est_kg, ge, vv.z);
-    lim.tilt_max_deg = law->tilt_max_deg;
-    std::printf("DBG T=%7.2f viol=%.4f noslew=%.4f notilt=%.4f\n", T, plan_violation(&lim, &pl, st.mass_est_kg, ge, vv.z), v_noslew, v_notilt);
-  }
-}
-
 void usage() {
   std::fprintf(stderr, "usage: land [--scenario FILE] [--out DIR] [--quiet]\n");
 }
@@ -203,7 +177,6 @@ int main(int argc, char** argv) {
       break;
     }
     hazard.on_output(out, t, &mon);
-    if (getenv("DBG_T") && std::fabs(t - atof(getenv("DBG_T"))) < 1e-9) debug_plan(cfg, st, plant);
     mon.observe(out.phase, plant.state(), plant.terrain());
     if (!quiet && out.phase != last_phase) {
       std::printf("t=%8.2f s  -> %s\n", t, phase_name(out.phase));

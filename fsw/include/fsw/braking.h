@@ -11,6 +11,13 @@
  * where h_ref' = h_ref + (h_entry - h_ref_entry) * s and s falls linearly from 1 at the entry
  * speed to 0 at the gate speed: a start off the nominal altitude (another site elevation, an
  * orbit error) is brought back smoothly, and the gate is always the table's end.
+ *
+ * Terminal segment (speed below terminal_speed_mps, the last ~30 s): the gate itself is targeted.
+ * With the time to the gate speed t = (v - v_gate) / |dv/dt| (dv/dt: thrust and gravity along the
+ * velocity, at the current angle), the vertical acceleration that puts
+ * the altitude on the gate at that time is az = 2 (h_gate - h - vz t) / t^2, and the angle is
+ * asin((az + g - vh^2/r) / (F/m)), blended in from the table angle over the first 20 % of the
+ * segment. Below terminal_tgo_min_s the angle is held.
  */
 #ifndef FSW_BRAKING_H
 #define FSW_BRAKING_H
@@ -27,10 +34,17 @@ typedef struct {
     double loop_zeta;        /**< [-] damping ratio of that loop */
     double dpitch_max_deg;   /**< [deg] limit of the correction */
     double min_hspeed_mps;   /**< [m/s] below this the horizontal direction is undefined */
+    double terminal_speed_mps; /**< [m/s] below this speed the gate is targeted predictively */
+    double terminal_tgo_min_s; /**< [s] the prediction is frozen below this time-to-gate */
+    double gate_alt_m;       /**< [m] altitude of the gate */
+    double gate_speed_mps;   /**< [m/s] speed at the gate */
+    double gravity_mps2;     /**< [m/s^2] local gravity (for the prediction) */
 } braking_config_t;
 
 typedef struct {
     bool entered;            /**< entry captured */
+    bool have_terminal;      /**< terminal angle held */
+    double terminal_pitch_rad; /**< [rad] last terminal angle */
     double alt_offset_m;     /**< [m] entry altitude minus the table's altitude at entry speed */
     double speed_entry_mps;  /**< [m/s] speed at entry */
 } braking_state_t;
@@ -41,6 +55,7 @@ typedef struct {
     double speed_mps;      /**< [m/s] inertial speed */
     vec3_t up_mci;         /**< [-] local vertical (unit), MCI */
     vec3_t vh_mci_mps;     /**< [m/s] horizontal velocity, MCI */
+    double radius_m;       /**< [m] distance from the Moon's centre */
     double mass_kg;        /**< [kg] estimated mass */
 } braking_input_t;
 
