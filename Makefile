@@ -35,7 +35,7 @@ PTEST_BIN := $(patsubst tests/sil/%.cpp,$(BUILD)/tests/sil/%,$(PTEST_SRC))
 LAND_BIN  := $(BUILD)/bin/land
 SCENARIO  ?= sil/scenarios/default.toml
 
-.PHONY: all help setup fsw plant land sil test unit-test plant-test system-test table clean nm-check
+.PHONY: all help setup fsw plant land sil test unit-test plant-test system-test table table-check clean nm-check
 
 help:                      ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 16
@@ -89,6 +89,13 @@ sil: land                  ## the landing (the LCM landing replaces this in the 
 table: | $(SETUP)          ## regenerate fsw/tables/braking_table.c from tools/gen_braking_table.py
 	$(PY) tools/gen_braking_table.py --out fsw/tables/braking_table.c
 
+table-check: | $(SETUP)    ## the committed braking table is what the generator makes (reproducible, unedited)
+	@mkdir -p $(BUILD)
+	@$(PY) tools/gen_braking_table.py --out $(BUILD)/braking_table.check.c >/dev/null
+	@cmp -s $(BUILD)/braking_table.check.c fsw/tables/braking_table.c \
+	  && echo "table-check: fsw/tables/braking_table.c is reproduced byte for byte by tools/gen_braking_table.py" \
+	  || { echo "table-check: FAILED: fsw/tables/braking_table.c differs from the generator's output (edited by hand, or inputs changed: run make table)"; diff $(BUILD)/braking_table.check.c fsw/tables/braking_table.c | head -20; exit 1; }
+
 # ---- tests ----
 $(BUILD)/tests/unit/%: tests/unit/%.c $(FSW_LIB) tests/unit/test_util.h
 	@mkdir -p $(@D)
@@ -112,6 +119,7 @@ test: all                  ## run every test; non-zero exit on any failure
 	 $(MAKE) --no-print-directory unit-test || fail=1; \
 	 $(MAKE) --no-print-directory plant-test || fail=1; \
 	 $(MAKE) --no-print-directory system-test || fail=1; \
+	 $(MAKE) --no-print-directory table-check || fail=1; \
 	 if [ $$fail -ne 0 ]; then echo "make test: FAILED"; exit 1; fi; echo "make test: all passed"
 
 clean:                     ## remove build/ (the venv .venv stays)

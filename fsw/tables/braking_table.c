@@ -2,7 +2,7 @@
 /*
  * Main-braking schedule: thrust angle above local horizontal vs inertial speed, with the
  * nominal altitude and vertical rate that the closed-loop correction tracks.
- * Inputs: scenario /tmp/sc.toml: GM 4.9028e+12 m^3/s^2, radius 1737013.0 m,
+ * Inputs: scenario sil/scenarios/default.toml: GM 4.9028e+12 m^3/s^2, radius 1737013.0 m,
  *   site elevation -2641.0 m, orbit 15000 x 100000 m,
  *   mass 2400.0 kg, ve 2940.0 m/s, thrust 7500.0 N (full throughout).
  * Gate: 3000.0 m at 57.00 m/s. Steering: tan(p) = A + B t,

@@ -39,6 +39,7 @@ fsw_config_t fsw_config_for(const sil::Scenario& sc) {
   cfg.thrust_min_N = sc.vehicle.thrust_min_N;
   cfg.thrust_max_N = sc.vehicle.thrust_max_N;
   cfg.braking.thrust_N = sc.vehicle.thrust_max_N;
+  cfg.slew_rate_dps = sc.vehicle.slew_rate_dps;
   return cfg;
 }
 
@@ -84,7 +85,41 @@ class ScriptedHazard {
 };
 
 void usage() {
-  std::fprintf(stderr, "usage: land [--scenario FILE] [--out DIR] [--quiet]\n");
+  std::fprintf(stderr,
+               "usage: land [--scenario FILE] [--out DIR] [--quiet]\n"
+               "       land --check-config FILE   (fsw defaults equal the scenario's mission numbers?)\n");
+}
+
+/// The flight software's built-in mission numbers must equal the default scenario's: one source
+/// of truth checked by a test (fsw_config.c and sil/scenarios/default.toml both cite the brief).
+int check_config(const std::string& path) {
+  sil::Scenario sc;
+  try {
+    sc = sil::load_scenario(path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "land: %s\n", e.what());
+    return 1;
+  }
+  fsw_config_t d;
+  fsw_config_default(&d);
+  struct Pair { const char* name; double fsw, scenario; };
+  const Pair pairs[] = {
+      {"moon GM", d.moon_gm_m3ps2, sc.moon.gm_m3ps2},       {"moon radius", d.moon_radius_m, sc.moon.radius_m},
+      {"site elevation", d.site_elevation_m, sc.site.elevation_m}, {"mass", d.mass0_kg, sc.vehicle.mass_kg},
+      {"exhaust velocity", d.exhaust_vel_mps, sc.vehicle.exhaust_vel_mps},
+      {"thrust min", d.thrust_min_N, sc.vehicle.thrust_min_N}, {"thrust max", d.thrust_max_N, sc.vehicle.thrust_max_N},
+      {"slew rate", d.slew_rate_dps, sc.vehicle.slew_rate_dps},  {"step", d.dt_s, sc.sim.dt_s},
+  };
+  int bad = 0;
+  for (const auto& p : pairs) {
+    if (p.fsw != p.scenario) {
+      std::printf("MISMATCH %s: fsw %.17g, scenario %.17g\n", p.name, p.fsw, p.scenario);
+      ++bad;
+    }
+  }
+  std::printf("%s: %d of %zu mission numbers differ from the fsw defaults\n", path.c_str(), bad,
+              sizeof pairs / sizeof pairs[0]);
+  return bad == 0 ? 0 : 2;
 }
 
 bool make_dir(const std::string& d) {
@@ -109,6 +144,8 @@ int main(int argc, char** argv) {
       scenario_path = argv[++i];
     } else if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
       out_dir = argv[++i];
+    } else if (!std::strcmp(argv[i], "--check-config") && i + 1 < argc) {
+      return check_config(argv[i + 1]);
     } else if (!std::strcmp(argv[i], "--quiet")) {
       quiet = true;
     } else {

@@ -36,9 +36,10 @@ LandingMonitor::LandingMonitor(const Scenario& sc) : sc_(sc) {
 
 void LandingMonitor::observe(int phase, const PlantState& x, const Terrain& terrain) {
   if (phase == last_phase_) return;
-  if (last_phase_ >= 0) close_phase(x, terrain);
   last_phase_ = phase;
-  if (phase == kPhaseTouchdown) return;  // terminal: no record of its own
+  // Touchdown has no record of its own: the phase before it ends at the contact (finish()).
+  if (phase == kPhaseTouchdown) return;
+  close_phase(x, terrain);
   PhaseRecord r;
   r.phase = phase;
   r.name = (phase >= 0 && phase < 8) ? kPhaseNames[phase] : "invalid";

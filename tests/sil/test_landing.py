@@ -1,0 +1,146 @@
+"""The in-process landing as a regression test: perilune to touchdown through all six phases,
+every gate of the brief asserted on the plant's truth (the report is written by the plant side,
+which never trusts the flight software's own numbers)."""
+import json
+import math
+import pathlib
+import subprocess
+
+import pytest
+
+from conftest import ROOT, run_land
+
+PHASES = ["main_braking", "fast_adjustment", "coarse_avoidance", "fine_avoidance", "slow_descent", "free_fall"]
+SCENARIOS = ["sil/scenarios/default.toml", "sil/scenarios/west_light.toml"]
+
+
+@pytest.fixture(scope="module", params=SCENARIOS)
+def landing(request, land_bin, tmp_path_factory):
+    out = tmp_path_factory.mktemp(pathlib.Path(request.param).stem)
+    proc, report = run_land(land_bin, ROOT / request.param, out)
+    return request.param, proc, report, out
+
+
+def test_lands_with_every_gate(landing):
+    name, proc, report, _ = landing
+    assert proc.returncode == 0, f"{name}: exit {proc.returncode}\n{proc.stdout}\n{proc.stderr}"
+    assert report["landed"] and report["all_gates_pass"]
+    failed = [g for g in report["gates"] if not g["pass"]]
+    assert not failed, failed
+
+
+def test_phases_in_order_and_consistent(landing):
+    _, _, report, _ = landing
+    assert [p["name"] for p in report["phases"]] == PHASES
+    t = 0.0
+    for p in report["phases"]:
+        assert p["t_start_s"] == pytest.approx(t, abs=1e-9)
+        assert p["t_end_s"] >= p["t_start_s"]
+        assert p["fuel_kg"] >= 0.0
+        t = p["t_end_s"]
+    assert report["touchdown"]["t_s"] == pytest.approx(t, abs=1e-6)
+    assert sum(p["fuel_kg"] for p in report["phases"]) == pytest.approx(report["fuel_kg"], abs=1e-6)
+    assert report["phases"][-1]["fuel_kg"] == 0.0  # free fall: engine off
+
+
+def test_gate_values_directly(landing):
+    """The brief's gates read off the phase records themselves, independently of the gate list."""
+    _, _, report, _ = landing
+    ph = {p["name"]: p for p in report["phases"]}
+    mb = ph["main_braking"]
+    assert abs(mb["end_altitude_m"] - 3000.0) <= 30.0 and abs(mb["end_speed_mps"] - 57.0) <= 1.0
+    assert ph["fast_adjustment"]["end_horizontal_speed_mps"] < 0.5
+    assert abs(ph["coarse_avoidance"]["end_altitude_m"] - 100.0) < 2.0
+    assert ph["fine_avoidance"]["end_horizontal_speed_mps"] < 0.1
+    assert ph["slow_descent"]["end_speed_mps"] < 0.2
+    assert abs(ph["slow_descent"]["end_altitude_m"] - 4.0) < 0.5
+    td = report["touchdown"]
+    assert td["vertical_speed_mps"] < 4.0 and td["horizontal_speed_mps"] < 0.5 and td["tilt_deg"] < 2.0
+    # Free fall from rest at 4 m under lunar gravity: about 2.2 s and 3.6 m/s (brief).
+    assert ph["free_fall"]["t_end_s"] - ph["free_fall"]["t_start_s"] == pytest.approx(2.2, abs=0.1)
+    assert td["vertical_speed_mps"] == pytest.approx(3.6, abs=0.1)
+    assert td["distance_to_site_m"] < 2.0
+
+
+def test_report_schema(landing):
+    _, _, report, _ = landing
+    for k in ["fuel_kg", "final_mass_kg", "duration_s", "perilune", "phases", "touchdown"]:
+        assert k in report
+    for k in ["lat_deg", "lon_deg", "altitude_m", "speed_mps"]:
+        assert math.isfinite(report["perilune"][k])
+    for k in ["t_start_s", "t_end_s", "fuel_kg", "end_altitude_m", "end_speed_mps", "end_horizontal_speed_mps",
+              "end_vertical_speed_mps"]:
+        assert all(math.isfinite(p[k]) for p in report["phases"])
+    for k in ["t_s", "vertical_speed_mps", "horizontal_speed_mps", "tilt_deg", "lat_deg", "lon_deg",
+              "distance_to_site_m", "safe", "slope_deg", "roughness_m"]:
+        assert k in report["touchdown"]
+
+
+def test_fast_and_fuel_plausible(landing):
+    name, _, report, _ = landing
+    assert report["wall_time_s"] < 1.0, "the in-process landing must take well under a second"
+    assert 1000.0 < report["fuel_kg"] < 1350.0
+    assert 550.0 < report["duration_s"] < 760.0
+    if name.endswith("default.toml"):
+        # Perilune of the designed trajectory: 15 km, vis-viva speed, on the site meridian.
+        assert report["perilune"]["altitude_m"] == pytest.approx(15000.0, abs=1e-3)
+        assert report["perilune"]["speed_mps"] == pytest.approx(1692.53, abs=0.01)
+        assert report["perilune"]["lon_deg"] == pytest.approx(-19.51, abs=1e-9)
+
+
+def test_deterministic(land_bin, tmp_path):
+    a = run_land(land_bin, ROOT / SCENARIOS[0], tmp_path / "a")[1]
+    b = run_land(land_bin, ROOT / SCENARIOS[0], tmp_path / "b")[1]
+    a.pop("wall_time_s"), b.pop("wall_time_s")
+    assert a == b
+    ta = (tmp_path / "a" / "trajectory.csv").read_text()
+    tb = (tmp_path / "b" / "trajectory.csv").read_text()
+    assert ta == tb
+
+
+def test_other_seed_still_lands(land_bin, tmp_path):
+    text = (ROOT / SCENARIOS[0]).read_text().replace("seed = 1", "seed = 4242")
+    assert "seed = 4242" in text
+    sc = tmp_path / "seed.toml"
+    sc.write_text(text)
+    proc, report = run_land(land_bin, sc, tmp_path / "out")
+    assert proc.returncode == 0, proc.stdout
+    assert report["all_gates_pass"]
+
+
+def test_fsw_defaults_match_default_scenario(land_bin):
+    proc = subprocess.run([str(land_bin), "--check-config", str(ROOT / SCENARIOS[0])], capture_output=True,
+                          text=True, cwd=ROOT)
+    assert proc.returncode == 0, proc.stdout
+    assert "0 of" in proc.stdout
+
+
+@pytest.mark.parametrize("content,needle", [
+    ("[vehicle]\nmass_kg = -5\n", "mass_kg"),
+    ("[vehicle]\nthrust_min_N = 9000\n", "thrust_min_N"),
+    ("[nosuch]\n", "nosuch"),
+    ("[sim]\ndt_s = nan\n", "non-finite"),
+])
+def test_bad_scenario_is_a_clear_error(land_bin, tmp_path, content, needle):
+    sc = tmp_path / "bad.toml"
+    sc.write_text(content)
+    proc, report = run_land(land_bin, sc, tmp_path / "out")
+    assert proc.returncode == 1
+    assert needle in proc.stderr and "bad.toml" in proc.stderr
+    assert report is None
+
+
+def test_missing_scenario_file(land_bin, tmp_path):
+    proc, _ = run_land(land_bin, tmp_path / "nope.toml", tmp_path / "out")
+    assert proc.returncode == 1 and "cannot open" in proc.stderr
+
+
+def test_flight_library_has_no_heap_and_no_writable_data():
+    lib = ROOT / "build" / "lib" / "libfsw.a"
+    out = subprocess.run(["nm", "-A", str(lib)], capture_output=True, text=True, check=True).stdout
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) >= 2 and parts[-2] == "U":
+            assert parts[-1] not in {"malloc", "calloc", "realloc", "free", "strdup"}, line
+        if len(parts) >= 3:
+            assert parts[-2] not in {"b", "B", "d", "D", "G", "g", "S", "s", "C"}, line
