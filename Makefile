@@ -13,9 +13,10 @@ SETUP   := $(BUILD)/.setup-stamp
 FSW_CFLAGS := -std=c11 -O2 -g -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wdouble-promotion \
               -Wstrict-prototypes -Wmissing-prototypes -Wcast-qual -Wundef -Werror \
               -ffunction-sections -fdata-sections -Ifsw/include
-CXXFLAGS_SIL := -std=c++17 -O2 -g -Wall -Wextra -Wpedantic -Wshadow -Werror \
+# Lazy (=): evaluated when a recipe runs, i.e. after the set-up step has installed the packages.
+CXXFLAGS_SIL = -std=c++17 -O2 -g -Wall -Wextra -Wpedantic -Wshadow -Werror \
               -Isil/include -Ifsw/include $(shell pkg-config --cflags eigen3 2>/dev/null)
-CMOCKA_LIBS := $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
+CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 
 FSW_SRC  := $(wildcard fsw/src/*.c) $(wildcard fsw/tables/*.c)
 FSW_OBJ  := $(patsubst %.c,$(BUILD)/obj/%.o,$(FSW_SRC))
@@ -43,9 +44,12 @@ help:                      ## list the targets
 all: $(FSW_LIB) $(PLANT_LIB) $(LAND_BIN) ## build the flight library, the plant and the landing harness
 
 setup: $(SETUP)            ## install what the build needs (idempotent; runs by itself when needed)
-$(SETUP): tools/setup.sh tools/requirements.txt
+$(SETUP): tools/setup.sh tools/requirements.txt | .venv/bin/python
 	@bash tools/setup.sh
 	@mkdir -p $(BUILD) && touch $@
+
+.venv/bin/python:
+	@bash tools/setup.sh
 
 fsw: $(FSW_LIB)            ## build build/lib/libfsw.a
 plant: $(PLANT_LIB)        ## build build/lib/libplant.a
