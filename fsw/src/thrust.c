@@ -39,5 +39,6 @@ bool thrust_from_accel(const thrust_limits_t *lim, vec3_t acc_cmd_mci_mps2, vec3
     }
     out->dir_mci = dir;
     out->thrust_N = thrust_clamp(lim, demand_N, &out->saturated);
+    out->saturated = out->saturated || !ok; /* a rejected demand is reported as saturated too */
     return ok;
 }

@@ -9,7 +9,7 @@
  * as the control authority):
  *     dp = (w^2 (h_ref' - h) + 2 z w (vz_ref - vz)) / (F/m),  |dp| <= dp_max,
  * where h_ref' = h_ref + (h_entry - h_ref_entry) * s and s falls linearly from 1 at the entry
- * speed to 0 at the gate speed: a start off the nominal altitude (another site elevation, an
+ * speed to 0 at the table's first breakpoint (the gate speed): a start off the nominal altitude (another site elevation, an
  * orbit error) is brought back smoothly, and the gate is always the table's end.
  *
  * Terminal segment (speed below terminal_speed_mps, the last ~30 s): the gate itself is targeted.

@@ -96,7 +96,7 @@ typedef struct {
 typedef struct {
     vec3_t acc_cmd_mps2;     /**< [m/s^2] commanded total acceleration (incl. gravity), target frame */
     double tgo_s;            /**< [s] time-to-go of the plan used */
-    bool arrived;            /**< T has run out: the target is reached */
+    bool arrived;            /**< PLAN mode: every position and rate error inside its tolerance */
     bool feasible;           /**< the plan meets the limits */
 } throttle_output_t;
 

@@ -1,0 +1,336 @@
+/** Unit tests of the top level (fsw.h): init, input checks, faults, safe hold, reset. */
+#include "test_util.h"
+
+#include "fsw/fsw.h"
+
+#define LAT 33.12
+#define LON (-19.51)
+#define DT 0.02
+
+static fsw_config_t g_cfg;
+static fsw_state_t g_st;
+
+/** Good nav input at perilune: 15 km above the mean radius, 1692.53 m/s due north. */
+static fsw_input_t perilune_input(double t_s)
+{
+    fsw_input_t in;
+    memset(&in, 0, sizeof in);
+    in.t_s = t_s;
+    in.nav_t_s = t_s;
+    in.r_mci_m = tu_scale(tu_up_at(LAT, LON), TEST_MOON_RADIUS_M + 15000.0);
+    in.v_mci_mps = tu_scale(tu_north_at(LAT, LON), 1692.53);
+    in.nav_valid = true;
+    in.altimeter_m = 17641.0;
+    in.altimeter_valid = true;
+    in.axis_valid = false;
+    in.contact = false;
+    in.site.valid = false;
+    return in;
+}
+
+static int setup(void **s)
+{
+    (void)s;
+    fsw_config_default(&g_cfg);
+    memset(&g_st, 0, sizeof g_st);
+    return (fsw_init(&g_cfg, &g_st) == FSW_OK) ? 0 : -1;
+}
+
+static void assert_output_finite(const fsw_output_t *o)
+{
+    assert_finite(o->thrust_N);
+    assert_true(tu_vec_finite(o->dir_mci));
+    assert_true(tu_vec_finite(o->image_center_mci_m));
+    assert_true(tu_vec_finite(o->target_mci_m));
+    assert_finite(o->alt_m);
+    assert_finite(o->vz_mps);
+    assert_finite(o->hspeed_mps);
+    assert_finite(o->speed_mps);
+    assert_finite(o->mass_est_kg);
+    assert_finite(o->tgo_s);
+    assert_finite(o->pitch_deg);
+}
+
+static fsw_output_t step(const fsw_input_t *in)
+{
+    fsw_output_t out;
+    memset(&out, 0xA5, sizeof out); /* garbage: every field must be written */
+    assert_int_equal(fsw_step(&g_cfg, &g_st, in, &out), FSW_OK);
+    assert_output_finite(&out);
+    return out;
+}
+
+/* ---- init */
+
+static void test_default_config_validates(void **s)
+{
+    (void)s;
+    fsw_config_t c;
+    fsw_config_default(&c);
+    assert_int_equal(fsw_config_validate(&c), FSW_OK);
+    assert_int_equal(fsw_config_validate(NULL), FSW_ERR_NULL);
+}
+
+static void test_init_rejects(void **s)
+{
+    (void)s;
+    fsw_config_t c;
+    fsw_state_t st;
+    fsw_config_default(&c);
+    assert_int_equal(fsw_init(NULL, &st), FSW_ERR_NULL);
+    assert_int_equal(fsw_init(&c, NULL), FSW_ERR_NULL);
+
+    c.mass0_kg = NAN;
+    assert_int_equal(fsw_init(&c, &st), FSW_ERR_CONFIG);
+    assert_false(st.initialised);
+
+    fsw_config_default(&c);
+    static btable_t bad;
+    bad = btable_default;
+    bad.rows[10].pitch_deg = NAN;
+    c.braking.table = &bad;
+    assert_int_equal(fsw_init(&c, &st), FSW_ERR_TABLE);
+    assert_false(st.initialised);
+    /* and a step on that state is refused */
+    fsw_input_t in = perilune_input(0.0);
+    fsw_output_t out;
+    assert_int_equal(fsw_step(&c, &st, &in, &out), FSW_ERR_NOT_INIT);
+}
+
+static void test_step_before_init(void **s)
+{
+    (void)s;
+    fsw_config_t c;
+    fsw_state_t st;
+    fsw_config_default(&c);
+    memset(&st, 0, sizeof st);
+    const fsw_input_t in = perilune_input(0.0);
+    fsw_output_t out;
+    assert_int_equal(fsw_step(&c, &st, &in, &out), FSW_ERR_NOT_INIT);
+    assert_int_equal(fsw_step(NULL, &st, &in, &out), FSW_ERR_NULL);
+    assert_int_equal(fsw_step(&c, &st, NULL, &out), FSW_ERR_NULL);
+    assert_int_equal(fsw_step(&c, &st, &in, NULL), FSW_ERR_NULL);
+}
+
+/* ---- nominal */
+
+static void test_perilune_step(void **s)
+{
+    (void)s;
+    const fsw_input_t in = perilune_input(0.0);
+    const fsw_output_t o = step(&in);
+    assert_true(o.engine_on);
+    assert_near(o.thrust_N, 7500.0, 0.0);
+    assert_near(tu_norm(o.dir_mci), 1.0, 1e-12);
+    assert_int_equal(o.phase, PHASE_MAIN_BRAKING);
+    assert_int_equal(o.faults, 0u);
+    assert_int_equal(o.faults_latched, 0u);
+    assert_true((o.status & FSW_STATUS_ENGINE_ON) != 0u);
+    assert_true((o.status & FSW_STATUS_ALT_GEOMETRIC) == 0u);
+    assert_near(o.alt_m, 17641.0, 1e-9);
+    assert_near(o.speed_mps, 1692.53, 1e-6);
+    assert_near(o.hspeed_mps, 1692.53, 1e-6);
+    assert_near(o.vz_mps, 0.0, 1e-6);
+    assert_int_equal(o.steps, 1u);
+    /* braking: thrust against the velocity (southward), close to the table's first angle (-2 deg) */
+    assert_true(tu_dot(o.dir_mci, tu_north_at(LAT, LON)) < -0.99);
+    assert_true(fabs(o.pitch_deg) < 5.0);
+    /* mass falls by F / ve * dt */
+    assert_near(o.mass_est_kg, 2400.0 - ((7500.0 / 2940.0) * DT), 1e-9);
+}
+
+/* ---- bad nav */
+
+static void test_nan_position_holds_command(void **s)
+{
+    (void)s;
+    const fsw_input_t good = perilune_input(0.0);
+    const fsw_output_t o1 = step(&good);
+    fsw_input_t bad = perilune_input(DT);
+    bad.r_mci_m.x = NAN;
+    const fsw_output_t o2 = step(&bad);
+    assert_true((o2.faults & FSW_FAULT_NAV_INVALID) != 0u);
+    assert_true((o2.faults & FSW_FAULT_NAV_LOST) == 0u);
+    assert_int_equal(o2.nav_rejects, 1u);
+    assert_true(o2.engine_on);
+    assert_near(o2.thrust_N, o1.thrust_N, 0.0);
+    assert_vec_near(o2.dir_mci, o1.dir_mci, 0.0);
+    assert_int_equal(o2.phase, PHASE_MAIN_BRAKING);
+}
+
+static void test_nav_lost_goes_to_safe_hold(void **s)
+{
+    (void)s;
+    const fsw_input_t good = perilune_input(0.0);
+    (void)step(&good);
+    fsw_output_t o;
+    bool lost_seen = false;
+    for (int k = 1; k <= 60; k++) {
+        fsw_input_t bad = perilune_input(k * DT);
+        bad.r_mci_m.y = NAN;
+        o = step(&bad);
+        const double t = k * DT;
+        if (t <= g_cfg.nav_timeout_s - 1e-9) {
+            assert_true((o.faults & FSW_FAULT_NAV_LOST) == 0u);
+        }
+        lost_seen = lost_seen || ((o.faults & FSW_FAULT_NAV_LOST) != 0u);
+    }
+    assert_true(lost_seen);
+    assert_true((o.faults & FSW_FAULT_NAV_LOST) != 0u);
+    assert_true((o.faults_latched & FSW_FAULT_NAV_LOST) != 0u);
+    assert_int_equal(o.phase, PHASE_SAFE_HOLD);
+    assert_true(o.engine_on);
+    assert_true(o.thrust_N >= 1500.0);
+    assert_true(o.thrust_N <= 7500.0);
+    /* about the weight: mass * GM / (R + elev)^2 */
+    const double rs = TEST_MOON_RADIUS_M - 2641.0;
+    assert_near(o.thrust_N, o.mass_est_kg * TEST_MOON_GM / (rs * rs), 1.0 * 1.65 /* 1 kg of mass lag */);
+    assert_vec_near(o.dir_mci, tu_up_at(LAT, LON), 1e-12);
+    assert_int_equal(o.nav_rejects, 60u);
+}
+
+static void test_time_not_increasing(void **s)
+{
+    (void)s;
+    const fsw_input_t a = perilune_input(1.0);
+    (void)step(&a);
+    fsw_output_t o = step(&a); /* same time */
+    assert_true((o.faults & FSW_FAULT_TIME) != 0u);
+    const fsw_input_t b = perilune_input(0.5); /* backwards */
+    o = step(&b);
+    assert_true((o.faults & FSW_FAULT_TIME) != 0u);
+    fsw_input_t c = perilune_input(NAN);
+    c.nav_t_s = 1.1;
+    o = step(&c);
+    assert_true((o.faults & FSW_FAULT_TIME) != 0u);
+    const fsw_input_t d = perilune_input(1.0 + DT); /* back to normal */
+    o = step(&d);
+    assert_true((o.faults & FSW_FAULT_TIME) == 0u);
+    assert_true((o.faults_latched & FSW_FAULT_TIME) != 0u);
+}
+
+static void test_other_nav_rejects(void **s)
+{
+    (void)s;
+    const fsw_input_t good = perilune_input(0.0);
+    (void)step(&good);
+    fsw_input_t in = perilune_input(1 * DT);
+    in.v_mci_mps.z = INFINITY;
+    assert_true((step(&in).faults & FSW_FAULT_NAV_INVALID) != 0u);
+    in = perilune_input(2 * DT);
+    in.nav_valid = false;
+    assert_true((step(&in).faults & FSW_FAULT_NAV_INVALID) != 0u);
+    in = perilune_input(3 * DT);
+    in.nav_t_s = in.t_s - (g_cfg.nav_timeout_s + 0.5); /* stale */
+    assert_true((step(&in).faults & FSW_FAULT_NAV_INVALID) != 0u);
+    in = perilune_input(4 * DT);
+    const fsw_output_t o = step(&in);
+    assert_int_equal(o.faults, 0u);
+    assert_int_equal(o.nav_rejects, 3u);
+}
+
+/* ---- sites */
+
+static void test_unsolicited_site_rejected(void **s)
+{
+    (void)s;
+    fsw_input_t in = perilune_input(0.0);
+    in.site.valid = true;
+    in.site.request_id = 5u;
+    in.site.east_m = 10.0;
+    in.site.north_m = 0.0;
+    fsw_output_t o = step(&in);
+    assert_true((o.faults & FSW_FAULT_SITE_REJECTED) != 0u);
+    assert_int_equal(o.site_rejects, 1u);
+    assert_int_equal(o.image_request_id, 0u);
+    in.t_s = in.nav_t_s = DT;
+    in.site.request_id = 0u;
+    o = step(&in);
+    assert_true((o.faults & FSW_FAULT_SITE_REJECTED) != 0u);
+    assert_int_equal(o.site_rejects, 2u);
+    assert_true((o.status & FSW_STATUS_COARSE_SITE) == 0u);
+}
+
+/* ---- reset */
+
+static void test_reset_mid_run(void **s)
+{
+    (void)s;
+    fsw_input_t in = perilune_input(0.0);
+    (void)step(&in);
+    for (int k = 1; k <= 60; k++) { /* into safe hold, with faults and rejects */
+        in = perilune_input(k * DT);
+        in.nav_valid = false;
+        in.site.valid = true;
+        in.site.request_id = 9u;
+        (void)step(&in);
+    }
+    assert_int_equal(g_st.phase, PHASE_SAFE_HOLD);
+    assert_int_equal(fsw_init(&g_cfg, &g_st), FSW_OK);
+    in = perilune_input(10.0);
+    const fsw_output_t o = step(&in);
+    assert_int_equal(o.phase, PHASE_MAIN_BRAKING);
+    assert_int_equal(o.faults, 0u);
+    assert_int_equal(o.faults_latched, 0u);
+    assert_int_equal(o.nav_rejects, 0u);
+    assert_int_equal(o.site_rejects, 0u);
+    assert_int_equal(o.steps, 1u);
+    assert_near(o.mass_est_kg, 2400.0 - ((7500.0 / 2940.0) * DT), 1e-9);
+    assert_near(o.thrust_N, 7500.0, 0.0);
+}
+
+/* ---- altimeter */
+
+static void test_altimeter_invalid(void **s)
+{
+    (void)s;
+    fsw_input_t in = perilune_input(0.0);
+    in.altimeter_valid = false;
+    in.altimeter_m = 12345.0; /* must not be used */
+    fsw_output_t o = step(&in);
+    assert_true((o.faults & FSW_FAULT_ALT_INVALID) != 0u);
+    assert_true((o.faults & FSW_FAULT_NAV_INVALID) == 0u);
+    assert_true((o.status & FSW_STATUS_ALT_GEOMETRIC) != 0u);
+    assert_near(o.alt_m, 15000.0 + 2641.0, 1e-6); /* |r| - (R + elevation) */
+    assert_true(o.engine_on);
+    in = perilune_input(DT);
+    in.altimeter_m = NAN;
+    o = step(&in);
+    assert_true((o.faults & FSW_FAULT_ALT_INVALID) != 0u);
+    assert_true((o.status & FSW_STATUS_ALT_GEOMETRIC) != 0u);
+}
+
+/* ---- a short run */
+
+static void test_fifty_good_steps(void **s)
+{
+    (void)s;
+    /* Propagate a crude constant-velocity state: the law must stay finite, at full thrust. */
+    for (int k = 0; k < 50; k++) {
+        fsw_input_t in = perilune_input(k * DT);
+        const fsw_output_t o = step(&in);
+        assert_int_equal(o.faults, 0u);
+        assert_near(o.thrust_N, 7500.0, 0.0);
+        assert_int_equal(o.phase, PHASE_MAIN_BRAKING);
+        assert_int_equal(o.steps, (uint32_t)(k + 1));
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_default_config_validates),
+        cmocka_unit_test(test_init_rejects),
+        cmocka_unit_test(test_step_before_init),
+        cmocka_unit_test_setup(test_perilune_step, setup),
+        cmocka_unit_test_setup(test_nan_position_holds_command, setup),
+        cmocka_unit_test_setup(test_nav_lost_goes_to_safe_hold, setup),
+        cmocka_unit_test_setup(test_time_not_increasing, setup),
+        cmocka_unit_test_setup(test_other_nav_rejects, setup),
+        cmocka_unit_test_setup(test_unsolicited_site_rejected, setup),
+        cmocka_unit_test_setup(test_reset_mid_run, setup),
+        cmocka_unit_test_setup(test_altimeter_invalid, setup),
+        cmocka_unit_test_setup(test_fifty_good_steps, setup),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,148 @@
+/** Unit tests of fsw/nav: solution and altimeter checks, derived quantities. */
+#include "test_util.h"
+
+#include "fsw/nav.h"
+
+#define R_SURF (TEST_MOON_RADIUS_M - 2641.0)
+
+static nav_limits_t limits(void)
+{
+    nav_limits_t l;
+    l.gm_m3ps2 = TEST_MOON_GM;
+    l.surface_radius_m = R_SURF;
+    l.radius_min_m = TEST_MOON_RADIUS_M - 20000.0;
+    l.radius_max_m = TEST_MOON_RADIUS_M + 200000.0;
+    l.speed_max_mps = 2500.0;
+    l.max_age_s = 1.0;
+    l.alt_valid_max_m = 30000.0;
+    return l;
+}
+
+static const vec3_t R_GOOD = {TEST_MOON_RADIUS_M + 15000.0, 0.0, 0.0};
+static const vec3_t V_GOOD = {0.0, 0.0, 1692.53};
+
+static void test_accepts_good(void **s)
+{
+    (void)s;
+    const nav_limits_t l = limits();
+    assert_true(nav_solution_ok(&l, 10.0, 10.0, R_GOOD, V_GOOD, true));
+    assert_true(nav_solution_ok(&l, 10.0, 9.0, R_GOOD, V_GOOD, true)); /* age exactly the max */
+}
+
+static void test_rejects_flag(void **s)
+{
+    (void)s;
+    const nav_limits_t l = limits();
+    assert_false(nav_solution_ok(&l, 10.0, 10.0, R_GOOD, V_GOOD, false));
+}
+
+static void test_rejects_nonfinite(void **s)
+{
+    (void)s;
+    const nav_limits_t l = limits();
+    const double bad[] = {NAN, INFINITY, -INFINITY};
+    for (size_t i = 0; i < 3; i++) {
+        vec3_t r = R_GOOD;
+        vec3_t v = V_GOOD;
+        r.y = bad[i];
+        assert_false(nav_solution_ok(&l, 10.0, 10.0, r, V_GOOD, true));
+        v.x = bad[i];
+        assert_false(nav_solution_ok(&l, 10.0, 10.0, R_GOOD, v, true));
+        assert_false(nav_solution_ok(&l, 10.0, bad[i], R_GOOD, V_GOOD, true));
+        assert_false(nav_solution_ok(&l, bad[i], 10.0, R_GOOD, V_GOOD, true));
+    }
+}
+
+static void test_rejects_radius(void **s)
+{
+    (void)s;
+    const nav_limits_t l = limits();
+    assert_false(nav_solution_ok(&l, 0.0, 0.0, vec3_make(l.radius_min_m - 1.0, 0, 0), V_GOOD, true));
+    assert_false(nav_solution_ok(&l, 0.0, 0.0, vec3_make(0, l.radius_max_m + 1.0, 0), V_GOOD, true));
+    assert_false(nav_solution_ok(&l, 0.0, 0.0, vec3_make(0, 0, 0), V_GOOD, true));
+}
+
+static void test_rejects_speed(void **s)
+{
+    (void)s;
+    const nav_limits_t l = limits();
+    assert_false(nav_solution_ok(&l, 0.0, 0.0, R_GOOD, vec3_make(2000.0, 1600.0, 0.0), true)); /* 2561 */
+}
+
+static void test_rejects_age(void **s)
+{
+    (void)s;
+    const nav_limits_t l = limits();
+    assert_false(nav_solution_ok(&l, 10.0, 10.5, R_GOOD, V_GOOD, true)); /* from the future */
+    assert_false(nav_solution_ok(&l, 10.0, 8.9, R_GOOD, V_GOOD, true));  /* older than 1 s */
+}
+
+static void test_altimeter(void **s)
+{
+    (void)s;
+    const nav_limits_t l = limits();
+    assert_true(nav_altimeter_ok(&l, 17641.0, true));
+    assert_true(nav_altimeter_ok(&l, 0.0, true));
+    assert_false(nav_altimeter_ok(&l, 17641.0, false));
+    assert_false(nav_altimeter_ok(&l, NAN, true));
+    assert_false(nav_altimeter_ok(&l, INFINITY, true));
+    assert_false(nav_altimeter_ok(&l, 30001.0, true));
+    assert_false(nav_altimeter_ok(&l, -100.0, true));
+}
+
+static void test_derive(void **s)
+{
+    (void)s;
+    const nav_limits_t l = limits();
+    const double lat = 33.12;
+    const double lon = -19.51;
+    const double rr = TEST_MOON_RADIUS_M + 15000.0;
+    const vec3_t up = tu_up_at(lat, lon);
+    const vec3_t north = tu_north_at(lat, lon);
+    const vec3_t r = tu_scale(up, rr);
+    /* 1692.53 north and 10 m/s down */
+    const vec3_t v = {1692.53 * north.x - 10.0 * up.x, 1692.53 * north.y - 10.0 * up.y, 1692.53 * north.z - 10.0 * up.z};
+    nav_derived_t d;
+    nav_derive(&l, r, v, 17000.0, false, &d);
+    assert_true(d.alt_geometric);
+    assert_near(d.alt_m, rr - R_SURF, 1e-6); /* 17641 */
+    assert_near(d.alt_m, 17641.0, 1e-6);
+    assert_near(d.radius_m, rr, 1e-6);
+    assert_vec_near(d.up_mci, up, 1e-14);
+    assert_near(d.vz_mps, -10.0, 1e-9);
+    assert_near(d.hspeed_mps, 1692.53, 1e-9);
+    assert_vec_near(d.vh_mci_mps, tu_scale(north, 1692.53), 1e-9);
+    assert_near(d.speed_mps, sqrt((1692.53 * 1692.53) + 100.0), 1e-9);
+    const double gmag = TEST_MOON_GM / (rr * rr);
+    assert_near(tu_norm(d.g_mci_mps2), gmag, 1e-12);
+    assert_vec_near(d.g_mci_mps2, tu_scale(up, -gmag), 1e-12);
+    assert_near(gmag, 1.5972, 1e-3); /* sanity: lunar gravity at 15 km */
+
+    nav_derive(&l, r, v, 17000.0, true, &d);
+    assert_false(d.alt_geometric);
+    assert_near(d.alt_m, 17000.0, 0.0);
+}
+
+static void test_gravity(void **s)
+{
+    (void)s;
+    const vec3_t g = nav_gravity(TEST_MOON_GM, vec3_make(0.0, -TEST_MOON_RADIUS_M, 0.0));
+    const double gm = TEST_MOON_GM / (TEST_MOON_RADIUS_M * TEST_MOON_RADIUS_M);
+    assert_vec_near(g, vec3_make(0.0, gm, 0.0), 1e-12);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_accepts_good),
+        cmocka_unit_test(test_rejects_flag),
+        cmocka_unit_test(test_rejects_nonfinite),
+        cmocka_unit_test(test_rejects_radius),
+        cmocka_unit_test(test_rejects_speed),
+        cmocka_unit_test(test_rejects_age),
+        cmocka_unit_test(test_altimeter),
+        cmocka_unit_test(test_derive),
+        cmocka_unit_test(test_gravity),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
