@@ -65,16 +65,6 @@ static vec3_t point_below(const nav_derived_t *nav)
     return vec3_scale(nav->up_mci, nav->radius_m - nav->alt_m);
 }
 
-/** Acceleration the last command produced (the start acceleration of the next plan), MCI. */
-static vec3_t achieved_accel(const fsw_state_t *st, const nav_derived_t *nav)
-{
-    vec3_t a = nav->g_mci_mps2;
-    if (st->cmd_engine_on && (st->mass_est_kg > 0.0)) {
-        a = vec3_add(a, vec3_scale(st->axis_mci, st->cmd_thrust_N / st->mass_est_kg));
-    }
-    return a;
-}
-
 static void set_target_frame(fsw_state_t *st, vec3_t origin_mci_m)
 {
     st->frame_valid = divert_frame(origin_mci_m, &st->frame);
@@ -93,8 +83,7 @@ static void request_image(fsw_state_t *st, fsw_image_kind_t kind, vec3_t anchor_
 
 /* ---------------------------------------------------------------- phase entry */
 
-static void enter_phase(const fsw_config_t *cfg, fsw_state_t *st, fsw_phase_t next, const nav_derived_t *nav,
-                        double t_s)
+static void enter_phase(fsw_state_t *st, fsw_phase_t next, const nav_derived_t *nav, double t_s)
 {
     st->phase = next;
     st->phase_start_s = t_s;
@@ -128,7 +117,6 @@ static void enter_phase(const fsw_config_t *cfg, fsw_state_t *st, fsw_phase_t ne
         st->site_pending = false;
         break;
     }
-    (void)cfg;
 }
 
 /* ---------------------------------------------------------------- sites */
@@ -213,17 +201,6 @@ static bool run_braking(const fsw_config_t *cfg, fsw_state_t *st, const nav_deri
     return ok;
 }
 
-static bool run_plan_v(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav,
-                       const fsw_descent_law_t *law, throttle_mode_t mode, divert_mode_t hmode, double alt_m,
-                       double vz_mps, plan_end_t vend, command_t *cmd);
-
-/** A quintic phase: vertical target (alt, rate) and a horizontal mode, in the current frame. */
-static bool run_plan(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav, const fsw_descent_law_t *law,
-                     throttle_mode_t mode, divert_mode_t hmode, double alt_m, double vz_mps, command_t *cmd)
-{
-    return run_plan_v(cfg, st, nav, law, mode, hmode, alt_m, vz_mps, PLAN_END_FIXED, cmd);
-}
-
 /** As run_plan, with the vertical end condition given (free position: rate targeting only). */
 static bool run_plan_v(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav,
                        const fsw_descent_law_t *law, throttle_mode_t mode, divert_mode_t hmode, double alt_m,
@@ -236,7 +213,8 @@ static bool run_plan_v(const fsw_config_t *cfg, fsw_state_t *st, const nav_deriv
         vec3_t a;
         plan_bc_t bc;
         throttle_output_t to;
-        divert_to_frame(&st->frame, nav->r_mci_m, nav->v_mci_mps, achieved_accel(st, nav), &p, &v, &a);
+        /* The plan's initial acceleration is its own output (plan_initial_accel), not an input. */
+        divert_to_frame(&st->frame, nav->r_mci_m, nav->v_mci_mps, vec3_make(0.0, 0.0, 0.0), &p, &v, &a);
         if (!nav->alt_geometric) {
             /* Height above the target from the altimeter (flat ground around the site: the
              * altimeter is far more precise than the navigation position). */
@@ -263,6 +241,13 @@ static bool run_plan_v(const fsw_config_t *cfg, fsw_state_t *st, const nav_deriv
         }
     }
     return ok;
+}
+
+/** A quintic phase: vertical target (alt, rate) and a horizontal mode, in the current frame. */
+static bool run_plan(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav, const fsw_descent_law_t *law,
+                     throttle_mode_t mode, divert_mode_t hmode, double alt_m, double vz_mps, command_t *cmd)
+{
+    return run_plan_v(cfg, st, nav, law, mode, hmode, alt_m, vz_mps, PLAN_END_FIXED, cmd);
 }
 
 static bool run_fine(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav, double t_s, command_t *cmd)
@@ -364,7 +349,6 @@ fsw_status_t fsw_init(const fsw_config_t *cfg, fsw_state_t *st)
         st->cmd_engine_on = false;
         st->cmd_thrust_N = 0.0;
         st->cmd_dir_mci = vec3_make(0.0, 0.0, 1.0);
-        st->axis_mci = vec3_make(0.0, 0.0, 1.0);
         st->nav_last_good_s = 0.0;
         st->last_up_mci = vec3_make(0.0, 0.0, 1.0);
         st->nav_rejects = 0u;
@@ -506,10 +490,6 @@ static void step_checked(const fsw_config_t *cfg, fsw_state_t *st, const fsw_inp
             faults |= FSW_FAULT_ALT_INVALID;
         }
         nav_derive(&nl, in->r_mci_m, in->v_mci_mps, in->altimeter_m, alt_ok, &nav);
-        /* The last command acts along the measured engine axis (it lags the command by the slew
-         * limit); without a valid attitude the commanded direction is assumed. */
-        vec3_t axis;
-        st->axis_mci = (in->axis_valid && vec3_unit(in->axis_mci, 0.5, &axis)) ? axis : st->cmd_dir_mci;
         st->nav_last_good_s = in->t_s;
         st->last_up_mci = nav.up_mci;
 
@@ -542,7 +522,7 @@ static void step_checked(const fsw_config_t *cfg, fsw_state_t *st, const fsw_inp
         }
         const fsw_phase_t next = phase_next(st->phase, cond);
         if (next != st->phase) {
-            enter_phase(cfg, st, next, &nav, in->t_s);
+            enter_phase(st, next, &nav, in->t_s);
         }
 
         command_t law_cmd = cmd;

@@ -179,7 +179,7 @@ bool throttle_step(const throttle_config_t *cfg, throttle_state_t *st, const pla
                 /* Periodic check: a plan that still meets the hard limits is kept (no receding). */
                 st->since_search_s = 0.0;
                 st->feasible = (plan.violation <= 0.0);
-                search = (plan.violation_hard > 0.0) && (cfg->research_period_s < 1e6);
+                search = (plan.violation_hard > 0.0);
             }
         }
         if (search) {

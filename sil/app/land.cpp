@@ -205,8 +205,6 @@ int main(int argc, char** argv) {
     in.nav_valid = m.nav_valid;
     in.altimeter_m = m.altimeter_m;
     in.altimeter_valid = m.altimeter_valid;
-    in.axis_mci = to_c(plant.state().axis_mci);  // attitude estimate: the true axis for now
-    in.axis_valid = true;
     in.contact = plant.touchdown().happened;
     in.site = hazard.poll(t);
     if (fsw_step(&cfg, &st, &in, &out) != FSW_OK) {

@@ -22,7 +22,6 @@ static fsw_input_t perilune_input(double t_s)
     in.nav_valid = true;
     in.altimeter_m = 17641.0;
     in.altimeter_valid = true;
-    in.axis_valid = false;
     in.contact = false;
     in.site.valid = false;
     return in;

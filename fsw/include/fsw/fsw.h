@@ -137,8 +137,6 @@ typedef struct {
     bool nav_valid;        /**< navigation claims a valid solution */
     double altimeter_m;    /**< [m] height above the terrain below */
     bool altimeter_valid;
-    vec3_t axis_mci;       /**< [-] measured engine (body) axis from the attitude estimate, MCI */
-    bool axis_valid;       /**< attitude estimate valid */
     bool contact;          /**< touchdown sensor (leg switches) */
     fsw_site_t site;       /**< hazard-detection answer, if one arrived this step */
 } fsw_input_t;
@@ -181,7 +179,6 @@ typedef struct {
     bool cmd_engine_on;
     double cmd_thrust_N;
     vec3_t cmd_dir_mci;
-    vec3_t axis_mci;           /**< [-] engine axis the last command acts along (measured if valid) */
     /* navigation health */
     double nav_last_good_s;    /**< [s] */
     vec3_t last_up_mci;
