@@ -69,6 +69,7 @@ $(PIL_DIR)/host/pil_codec.o: $(PIL_GEN)/pil_codec.c $(PIL_HDR) $(FSW_HDR) | $(SE
 	@mkdir -p $(@D)
 	$(CC) $(PIL_HOST_CFLAGS) -c $< -o $@
 $(PIL_BRIDGE): $(PIL_DIR)/host/bridge.o $(PIL_HOST_OBJ) $(BUILD)/obj/fsw/app/boundary.o $(BUILD)/obj/fsw/app/decode.o \
+               $(BUILD)/obj/fsw/app/telemetry_pack.o $(BUILD)/obj/fsw/app/args.o \
                $(FSW_LIB) $(LCMT_C_LIB)
 	$(CC) -o $@ $^ $(LCM_LIBS) -lm
 

@@ -34,6 +34,7 @@
 #include "lander_image_request_t.h"
 #include "lander_param_ack_t.h"
 #include "lander_param_upload_t.h"
+#include "telemetry_pack.h"
 
 #define DEFAULT_URL "udpm://239.255.76.67:7667?ttl=0"
 
@@ -202,81 +203,13 @@ static void publish_command(app_t *a, const lander_command_t *c)
     }
 }
 
-static void hk_nav(const fsw_nav_telemetry_t *n, lander_housekeeping_t *h)
-{
-    h->nav_running = n->running;
-    h->nav_t_s = n->t_s;
-    const double r[3] = {n->r_mci_m.x, n->r_mci_m.y, n->r_mci_m.z};
-    const double v[3] = {n->v_mci_mps.x, n->v_mci_mps.y, n->v_mci_mps.z};
-    for (int i = 0; i < 3; ++i) {
-        h->nav_r_mci_m[i] = r[i];
-        h->nav_v_mci_mps[i] = v[i];
-        h->nav_p_pos_m2[i] = n->p_pos_m2[i];
-        h->nav_p_vel_m2ps2[i] = n->p_vel_m2ps2[i];
-        h->nav_p_att_rad2[i] = n->p_att_rad2[i];
-    }
-    h->nav_q_mci_b[0] = n->q_mci_b.w;
-    h->nav_q_mci_b[1] = n->q_mci_b.x;
-    h->nav_q_mci_b[2] = n->q_mci_b.y;
-    h->nav_q_mci_b[3] = n->q_mci_b.z;
-    h->nav_filter_status = (int32_t)n->filter_status;
-    h->nav_range_beam = (int8_t)n->range_beam;
-    for (int c = 0; c < (int)ESKF_CHANNELS; ++c) {
-        h->nav_ch_status[c] = (int32_t)n->ch_status[c];
-        h->nav_innov[c] = n->innov[c];
-        h->nav_nis[c] = n->nis[c];
-        h->nav_fused[c] = (int32_t)n->n_fused[c];
-        h->nav_rejected[c] = (int32_t)n->n_rejected[c];
-        h->nav_exclusions[c] = (int32_t)n->n_exclusions[c];
-    }
-}
-
 static void publish_hk(app_t *a, const app_sensors_t *s, uint32_t app_faults)
 {
-    const fsw_output_t *o = &a->out;
+    const telemetry_counts_t c = {.app_faults = app_faults,
+                                  .app_faults_latched = a->app_faults_latched,
+                                  .safe_commands = a->safe_commands};
     lander_housekeeping_t h;
-    memset(&h, 0, sizeof h);
-    h.utime = s->utime;
-    h.seq = ++a->hk_seq;
-    h.step = s->step;
-    h.phase = (int8_t)o->phase;
-    h.phase_time_s = s->t_s - a->st.phase_start_s;
-    h.engine_on = o->engine_on;
-    h.thrust_N = o->thrust_N;
-    h.dir_mci[0] = o->dir_mci.x;
-    h.dir_mci[1] = o->dir_mci.y;
-    h.dir_mci[2] = o->dir_mci.z;
-    h.pitch_deg = o->pitch_deg;
-    h.alt_m = o->alt_m;
-    h.vz_mps = o->vz_mps;
-    h.hspeed_mps = o->hspeed_mps;
-    h.speed_mps = o->speed_mps;
-    h.mass_est_kg = o->mass_est_kg;
-    h.tgo_s = o->tgo_s;
-    h.target_mci_m[0] = o->target_mci_m.x;
-    h.target_mci_m[1] = o->target_mci_m.y;
-    h.target_mci_m[2] = o->target_mci_m.z;
-    h.status = (int32_t)o->status;
-    h.faults = (int32_t)o->faults;
-    h.faults_latched = (int32_t)o->faults_latched;
-    h.app_faults = (int32_t)app_faults;
-    h.app_faults_latched = (int32_t)a->app_faults_latched;
-    h.image_request_id = (int32_t)o->image_request_id;
-    h.image_kind = (int8_t)o->image_kind;
-    h.nav_rejects = (int32_t)o->nav_rejects;
-    h.site_rejects = (int32_t)o->site_rejects;
-    h.steps = (int32_t)o->steps;
-    h.msg_gaps = (int32_t)a->bnd.gaps;
-    h.msg_duplicates = (int32_t)a->bnd.repeats;
-    h.msg_out_of_order = (int32_t)a->bnd.out_of_order;
-    h.msg_malformed = (int32_t)a->bnd.malformed;
-    h.msg_late_sites = (int32_t)a->bnd.late_sites;
-    h.safe_commands = (int32_t)a->safe_commands;
-    h.msg_sensor_nan = (int32_t)a->bnd.sensor_nan;
-    h.msg_sensor_range = (int32_t)a->bnd.sensor_range;
-    h.msg_sensor_stale = (int32_t)a->bnd.sensor_stale;
-    h.msg_uplink_rejects = (int32_t)a->bnd.uplink_rejects;
-    hk_nav(&o->nav, &h);
+    telemetry_pack_hk(s->utime, ++a->hk_seq, s->step, s->t_s - a->st.phase_start_s, &a->out, &a->bnd, &c, &h);
     uint8_t buf[2048];
     const int n = lander_housekeeping_t_encode(buf, 0, (int)sizeof buf, &h);
     if (n < 0 || lcm_publish(a->lcm_tx, "FSW_HK", buf, (unsigned int)n) != 0) {
@@ -288,16 +221,8 @@ static void publish_hk(app_t *a, const app_sensors_t *s, uint32_t app_faults)
 
 static void publish_image_request(app_t *a, const app_sensors_t *s)
 {
-    const fsw_output_t *o = &a->out;
     lander_image_request_t r;
-    memset(&r, 0, sizeof r);
-    r.utime = s->utime;
-    r.seq = ++a->req_seq;
-    r.request_id = (int32_t)o->image_request_id;
-    r.kind = (int8_t)o->image_kind;
-    r.center_mci_m[0] = o->image_center_mci_m.x;
-    r.center_mci_m[1] = o->image_center_mci_m.y;
-    r.center_mci_m[2] = o->image_center_mci_m.z;
+    telemetry_pack_image_request(s->utime, ++a->req_seq, &a->out, &r);
     uint8_t buf[256];
     const int n = lander_image_request_t_encode(buf, 0, (int)sizeof buf, &r);
     if (n < 0 || lcm_publish(a->lcm_tx, "FSW_IMAGE_REQUEST", buf, (unsigned int)n) != 0) {

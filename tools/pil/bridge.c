@@ -17,10 +17,8 @@
  */
 #define _POSIX_C_SOURCE 200809L
 
-#include <errno.h>
 #include <inttypes.h>
 #include <lcm/lcm.h>
-#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,6 +26,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "args.h"
 #include "boundary.h"
 #include "decode.h"
 #include "fsw/fsw.h"
@@ -39,6 +38,7 @@
 #include "lander_param_ack_t.h"
 #include "lander_param_upload_t.h"
 #include "link.h"
+#include "telemetry_pack.h"
 #include "wire.h"
 
 #define DEFAULT_URL "udpm://239.255.76.67:7667?ttl=0"
@@ -241,46 +241,16 @@ static uint32_t link_corrupt(const bridge_t *b)
 
 static void publish_hk(bridge_t *b, const app_sensors_t *s, uint32_t app_faults)
 {
-    const fsw_output_t *o = &b->out;
+    const telemetry_counts_t c = {.app_faults = app_faults,
+                                  .app_faults_latched = b->app_faults_latched,
+                                  .safe_commands = b->safe_commands,
+                                  .link_gaps = link_lost(b),
+                                  .link_repeats = link_repeats(b),
+                                  .link_out_of_order = tgt_u32(b, PIL_OUT_RX_OLD),
+                                  .link_corrupt = link_corrupt(b)};
     lander_housekeeping_t h;
-    memset(&h, 0, sizeof h);
-    h.utime = s->utime;
-    h.seq = ++b->hk_seq;
-    h.step = s->step;
-    h.phase = (int8_t)o->phase;
-    h.phase_time_s = s->t_s - b->phase_start_s;
-    h.engine_on = o->engine_on;
-    h.thrust_N = o->thrust_N;
-    h.dir_mci[0] = o->dir_mci.x;
-    h.dir_mci[1] = o->dir_mci.y;
-    h.dir_mci[2] = o->dir_mci.z;
-    h.pitch_deg = o->pitch_deg;
-    h.alt_m = o->alt_m;
-    h.vz_mps = o->vz_mps;
-    h.hspeed_mps = o->hspeed_mps;
-    h.speed_mps = o->speed_mps;
-    h.mass_est_kg = o->mass_est_kg;
-    h.tgo_s = o->tgo_s;
-    h.target_mci_m[0] = o->target_mci_m.x;
-    h.target_mci_m[1] = o->target_mci_m.y;
-    h.target_mci_m[2] = o->target_mci_m.z;
-    h.status = (int32_t)o->status;
-    h.faults = (int32_t)o->faults;
-    h.faults_latched = (int32_t)o->faults_latched;
-    h.app_faults = (int32_t)app_faults;
-    h.app_faults_latched = (int32_t)b->app_faults_latched;
-    h.image_request_id = (int32_t)o->image_request_id;
-    h.image_kind = (int8_t)o->image_kind;
-    h.nav_rejects = (int32_t)o->nav_rejects;
-    h.site_rejects = (int32_t)o->site_rejects;
-    h.steps = (int32_t)o->steps;
-    h.msg_gaps = (int32_t)(b->bnd.gaps + link_lost(b));
-    h.msg_duplicates = (int32_t)(b->bnd.repeats + link_repeats(b));
-    h.msg_out_of_order = (int32_t)(b->bnd.out_of_order + tgt_u32(b, PIL_OUT_RX_OLD));
-    h.msg_malformed = (int32_t)(b->bnd.malformed + link_corrupt(b));
-    h.msg_late_sites = (int32_t)b->bnd.late_sites;
-    h.safe_commands = (int32_t)b->safe_commands;
-    uint8_t buf[1024];
+    telemetry_pack_hk(s->utime, ++b->hk_seq, s->step, s->t_s - b->phase_start_s, &b->out, &b->bnd, &c, &h);
+    uint8_t buf[2048];
     const int n = lander_housekeeping_t_encode(buf, 0, (int)sizeof buf, &h);
     if (n < 0 || lcm_publish(b->lcm, "FSW_HK", buf, (unsigned int)n) != 0) {
         fprintf(stderr, "pil-bridge: cannot publish FSW_HK\n");
@@ -290,14 +260,7 @@ static void publish_hk(bridge_t *b, const app_sensors_t *s, uint32_t app_faults)
 static void publish_image_request(bridge_t *b, const app_sensors_t *s)
 {
     lander_image_request_t r;
-    memset(&r, 0, sizeof r);
-    r.utime = s->utime;
-    r.seq = ++b->req_seq;
-    r.request_id = (int32_t)b->out.image_request_id;
-    r.kind = (int8_t)b->out.image_kind;
-    r.center_mci_m[0] = b->out.image_center_mci_m.x;
-    r.center_mci_m[1] = b->out.image_center_mci_m.y;
-    r.center_mci_m[2] = b->out.image_center_mci_m.z;
+    telemetry_pack_image_request(s->utime, ++b->req_seq, &b->out, &r);
     uint8_t buf[256];
     const int n = lander_image_request_t_encode(buf, 0, (int)sizeof buf, &r);
     if (n < 0 || lcm_publish(b->lcm, "FSW_IMAGE_REQUEST", buf, (unsigned int)n) != 0) {
@@ -491,18 +454,6 @@ static void usage(void)
             "  (QEMU -serial unix:PATH,server=on). SPEC: fault injection, e.g. drop-up:100,corrupt-down:200 (tools/pil/host.h).\n");
 }
 
-static int parse_num(const char *s, double lo, double hi, double *out)
-{
-    char *end = NULL;
-    errno = 0;
-    const double v = strtod(s, &end);
-    if (errno != 0 || end == s || *end != '\0' || !isfinite(v) || v < lo || v > hi) {
-        return 0;
-    }
-    *out = v;
-    return 1;
-}
-
 static int parse_args(int argc, char **argv, options_t *o)
 {
     o->url = getenv("LCM_DEFAULT_URL") != NULL ? getenv("LCM_DEFAULT_URL") : DEFAULT_URL;
@@ -531,16 +482,16 @@ static int parse_args(int argc, char **argv, options_t *o)
             o->link_json = v;
         } else if (!strcmp(a, "--steps-csv")) {
             o->steps_csv = v;
-        } else if (!strcmp(a, "--link-timeout-ms") && (ok = ok && parse_num(v, 1, 60000, &x))) {
+        } else if (!strcmp(a, "--link-timeout-ms") && (ok = ok && app_parse_double(v, 1, 60000, &x))) {
             o->timeout_ms = (int)x;
-        } else if (!strcmp(a, "--link-tries") && (ok = ok && parse_num(v, 1, 100, &x))) {
+        } else if (!strcmp(a, "--link-tries") && (ok = ok && app_parse_double(v, 1, 100, &x))) {
             o->tries = (int)x;
         } else if (!strcmp(a, "--boot-timeout-s")) {
-            ok = ok && parse_num(v, 0.1, 600, &o->boot_timeout_s);
+            ok = ok && app_parse_double(v, 0.1, 600, &o->boot_timeout_s);
         } else if (!strcmp(a, "--site-wait-s")) {
-            ok = ok && parse_num(v, 0, 600, &o->site_wait_s);
+            ok = ok && app_parse_double(v, 0, 600, &o->site_wait_s);
         } else if (!strcmp(a, "--idle-exit-s")) {
-            ok = ok && parse_num(v, 0, 1e6, &o->idle_exit_s);
+            ok = ok && app_parse_double(v, 0, 1e6, &o->idle_exit_s);
         } else {
             ok = 0;
         }

@@ -33,6 +33,32 @@ def load_traj(path):
         return [r for r in csv.DictReader(f)]
 
 
+NAV_REL, NAV_ABS = 1e-3, 1e-4
+
+
+def compare_navigation(nh, np_):
+    """The report's navigation section is made by the plant from FSW_HK's nav block and SIL_TRUTH:
+    over PIL it must be there and equal the host's (the estimates agree as closely as the commands)."""
+    if not isinstance(nh, dict) or not isinstance(np_, dict):
+        return False, f"navigation section missing (host {type(nh).__name__}, pil {type(np_).__name__})"
+    worst, where = 0.0, ""
+    for key, a in nh.items():
+        b = np_.get(key)
+        pairs = [(key, a, b)] if not isinstance(a, dict) else \
+            [(f"{key}.{k}", v, (b or {}).get(k) if isinstance(b, dict) else None) for k, v in a.items()]
+        for name, x, y in pairs:
+            if not isinstance(x, (int, float)) or not isinstance(y, (int, float)):
+                if x != y:
+                    return False, f"{name}: host {x!r}, pil {y!r}"
+                continue
+            d = abs(x - y)
+            if d > NAV_ABS + NAV_REL * abs(x):
+                return False, f"{name}: host {x:.9g}, pil {y:.9g}"
+            if d > worst:
+                worst, where = d, name
+    return True, f"{len(nh)} entries, largest difference {worst:.3g} ({where or '-'})"
+
+
 def compare(host, pil):
     rh = json.load(open(f"{host}/report.json"))
     rp = json.load(open(f"{pil}/report.json"))
@@ -56,6 +82,9 @@ def compare(host, pil):
     rel = abs(rp["fuel_kg"] - rh["fuel_kg"]) / rh["fuel_kg"]
     check("fuel within 1e-6 relative", rel <= FUEL_REL,
           f"host {rh['fuel_kg']:.9g} kg, pil {rp['fuel_kg']:.9g} kg, relative difference {rel:.3g}")
+
+    nav_ok, nav_detail = compare_navigation(rh.get("navigation"), rp.get("navigation"))
+    check("navigation section agrees (FSW_HK nav block over the link)", nav_ok, nav_detail)
 
     ch, cp = load_commands(f"{host}/commands.csv"), load_commands(f"{pil}/commands.csv")
     keys = ("engine_on", "thrust_N", "dir_x", "dir_y", "dir_z", "phase", "safe")
