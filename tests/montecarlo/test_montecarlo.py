@@ -128,14 +128,22 @@ def test_distributions_match_the_table():
     tol = 4.0 / math.sqrt(n)  # 4-sigma sampling tolerance of a mean, in units of sd
     for key, sigma in (("initial_position_error_m_e", dispersions.INITIAL_POS_SIGMA_M),
                        ("initial_position_error_m_u", dispersions.INITIAL_POS_SIGMA_M),
-                       ("initial_velocity_error_mps_n", dispersions.INITIAL_VEL_SIGMA_MPS),
-                       ("mass_offset_kg", dispersions.MASS_SIGMA_KG),
-                       ("pos_bias_m", dispersions.NAV_POS_BIAS_SIGMA_M),
-                       ("vel_bias_mps", dispersions.NAV_VEL_BIAS_SIGMA_MPS),
-                       ("alt_bias_m", dispersions.ALT_BIAS_SIGMA_M)):
+                       ("initial_velocity_error_mps_n", dispersions.INITIAL_VEL_SIGMA_MPS)):
         m, sd = mean_sd(key)
         assert abs(m) < tol * sigma, key
         assert abs(sd / sigma - 1.0) < 0.05, key
+    # issue 13: a vehicle +-50 kg, uniform
+    ms = [d["mass_offset_kg"] for d in draws]
+    w = dispersions.MASS_HALF_WIDTH_KG
+    assert -w <= min(ms) < -0.99 * w and 0.99 * w < max(ms) <= w
+    m, sd = mean_sd("mass_offset_kg")
+    assert abs(m) < tol * w and abs(sd / (w / math.sqrt(3.0)) - 1.0) < 0.05
+    # the raw sensors' and the uplink's generators: a new seed per run, each its own
+    for key in ("uplink_seed", "imu_seed", "star_tracker_seed", "range_sensor_seed", "velocimeter_seed"):
+        assert len({d[key] for d in draws}) > n - 5, key
+    assert not any(d["uplink_seed"] == d["imu_seed"] for d in draws)  # separate streams
+    # the old plant navigation solution's draws are gone (the [sensors] keys feed no flight code)
+    assert not any(k.startswith(("pos_bias", "vel_bias", "alt_bias", "sensors")) for k in draws[0])
     ts = [d["thrust_scale"] for d in draws]
     assert 0.99 <= min(ts) < 0.9905 and 1.0095 < max(ts) <= 1.01
     m, sd = mean_sd("thrust_scale")
@@ -152,6 +160,41 @@ def test_distributions_match_the_table():
         assert d["coarse_noise_m"] == nums["camera.coarse_noise_m"] * d["camera_noise_scale"]
         assert d["fine_noise_m"] == nums["camera.fine_noise_m"] * d["camera_noise_scale"]
     assert len({d["terrain_seed"] for d in draws}) > n - 5
+
+
+def test_optional_dispersions_only_where_asked():
+    """issue 13's perilune offsets: left out unless named in `optional`; their own streams, so the
+    other draws are the same with or without them; uniform in their bands."""
+    nums = _base_numbers("flat")
+    assert set(dispersions.OPTIONAL_NAMES) == {"perilune_along_track", "perilune_cross_track"}
+    plain = dispersions.draw(77, "flat", nums)
+    assert "orbit.along_track_offset_deg" not in plain.overrides and "orbit.cross_track_offset_m" not in plain.overrides
+    full = dispersions.draw(77, "flat", nums, optional=dispersions.OPTIONAL_NAMES)
+    assert {k: v for k, v in full.values.items() if k in plain.values} == plain.values
+    assert set(full.values) - set(plain.values) == {"along_track_offset_deg", "cross_track_offset_m"}
+    draws = [dispersions.draw(s, "flat", nums, optional=dispersions.OPTIONAL_NAMES).values
+             for s in dispersions.run_seeds(5, 2000)]
+    for key, w in (("along_track_offset_deg", dispersions.ALONG_TRACK_HALF_WIDTH_DEG),
+                   ("cross_track_offset_m", dispersions.CROSS_TRACK_HALF_WIDTH_M)):
+        xs = [d[key] for d in draws]
+        assert -w <= min(xs) < -0.99 * w and 0.99 * w < max(xs) <= w, key
+    with pytest.raises(ValueError):
+        dispersions.resolve_optional("sometimes", LAND)
+
+
+def test_the_plant_is_asked_which_optional_keys_it_accepts():
+    assert dispersions.plant_accepts(LAND, "orbit.downrange_deg") is True
+    assert dispersions.plant_accepts(LAND, "orbit.no_such_key_xyz") is False
+    accepted = tuple(d.name for d in dispersions.DISPERSIONS
+                     if d.optional and all(dispersions.plant_accepts(LAND, k) for k in d.keys))
+    assert dispersions.resolve_optional("auto", LAND) == accepted
+    assert dispersions.resolve_optional("off", LAND) == ()
+    if accepted == dispersions.OPTIONAL_NAMES:
+        assert dispersions.resolve_optional("on", LAND) == accepted
+    else:  # today's plant: the keys are not there yet, and "on" says so
+        with pytest.raises(ValueError, match="does not accept"):
+            dispersions.resolve_optional("on", LAND)
+    assert runs.reproduce_command(5, "flat", None, "off") == "make montecarlo-run RUN_SEED=5 BASE=flat PERILUNE=off"
 
 
 def test_every_dispersion_is_documented():
@@ -261,6 +304,9 @@ def test_short_campaign_outputs(short_campaign):
     craters = [r for r in records if r["base"] == "craters"]
     assert craters and all(len(r["hazard_maps"]) == 2 for r in craters)
     assert len({r["values"]["terrain_seed"] for r in craters}) == len(craters)
+    # Each run has its own uplink error (uplink.seed): the navigation's error at ignition differs.
+    ign = [r["navigation"]["ignition"]["pos_err_m"] for r in records]
+    assert len(set(ign)) == n, "every run starts from the same uplinked error"
     print(f"\nshort campaign: success {crit['success']['all']['pass']}/{n}")
 
 

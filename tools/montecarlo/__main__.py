@@ -152,11 +152,16 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     seeds = dispersions.run_seeds(args.seed, args.n)
     bases = [dispersions.base_of_run(i, args.base, args.craters_fraction) for i in range(args.n)]
     used_bases = sorted(set(bases))
+    left_out = [n for n in dispersions.OPTIONAL_NAMES if n not in args.optional]
+    if left_out:
+        print(f"montecarlo: left out (--perilune {args.perilune}: the plant does not accept their keys, or off): "
+              f"{', '.join(left_out)}", flush=True)
     print(f"montecarlo: {args.n} runs ({', '.join(f'{b} {bases.count(b)}' for b in used_bases)}), campaign seed "
           f"{args.seed}, runner {args.runner}, {jobs} workers, output {os.path.relpath(out_dir, ROOT)}/", flush=True)
     t0 = time.monotonic()
     nominal = {b: run_nominal(b, out_dir, land, args.timeout_s) for b in used_bases}
-    specs = list(runs.iter_specs(ROOT, out_dir, seeds, bases, land, args.timeout_s, args.only))
+    specs = list(runs.iter_specs(ROOT, out_dir, seeds, bases, land, args.timeout_s, args.only, args.optional,
+                                 args.perilune))
     done = [0]
     step = max(1, args.n // 10)
 
@@ -183,6 +188,8 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     params: Dict[str, object] = {
         "n": args.n, "seed": args.seed, "base": args.base, "craters_fraction": args.craters_fraction,
         "disperse": list(args.only) if args.only is not None else "all",
+        "perilune": args.perilune, "optional_emitted": list(args.optional),
+        "optional_left_out": [n for n in dispersions.OPTIONAL_NAMES if n not in args.optional],
         "runner": args.runner, "jobs": jobs, "tank_kg": args.tank_kg, "wall_s": wall_s, "git": git_describe(),
         "max_slope_deg": safety.get("safety.max_slope_deg", 8.0),
         "max_roughness_m": safety.get("safety.max_roughness_m", 0.2),
@@ -260,7 +267,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     out_dir = os.path.abspath(os.path.join(ROOT, args.out or f"build/montecarlo/repro/{args.base}-{args.run_seed}"))
     os.makedirs(out_dir, exist_ok=True)
     scen = os.path.join(out_dir, "scenario.toml")
-    d = runs.write_scenario(ROOT, args.run_seed, args.base, scen, args.only)
+    d = runs.write_scenario(ROOT, args.run_seed, args.base, scen, args.only, args.optional, args.perilune)
     print(f"montecarlo: run seed {args.run_seed} on {runs.BASE_FILES[args.base]}; scenario {os.path.relpath(scen, ROOT)}")
     for k, v in d.values.items():
         print(f"  {k:32s} {v}")
@@ -296,6 +303,10 @@ def main(argv: List[str]) -> int:
     r.add_argument("--out", default=None)
     r.add_argument("--land", default="build/bin/land")
     r.add_argument("--disperse", default="all", help="as the campaign's --disperse")
+    perilune_help = "issue 13's perilune offsets (orbit.along_track_offset_deg, orbit.cross_track_offset_m): " \
+        "auto (default) draws them when the plant accepts the keys, on requires it, off leaves them out"
+    for sp in (c, r):
+        sp.add_argument("--perilune", choices=dispersions.OPTIONAL_MODES, default="auto", help=perilune_help)
     rp = sub.add_parser("report", help="summary and plots again from a campaign's records.json")
     rp.add_argument("--out", default="build/montecarlo")
     rp.add_argument("--tank-kg", type=float, default=None)
@@ -305,6 +316,10 @@ def main(argv: List[str]) -> int:
         try:
             dispersions.check_names(args.only)
         except ValueError as e:
+            ap.error(str(e))
+        try:
+            args.optional = dispersions.resolve_optional(args.perilune, land_bin(args))
+        except (ValueError, RuntimeError, OSError, subprocess.TimeoutExpired) as e:
             ap.error(str(e))
     if args.cmd == "report":
         return cmd_report(args)

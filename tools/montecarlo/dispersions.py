@@ -107,7 +107,8 @@ class Dispersion:
 
     name: the record key (and the label of its random stream); keys: the scenario keys it sets;
     distribution: how it is drawn, in words (docs/montecarlo.md repeats it); unit; source: where
-    the numbers come from; bases: the base scenarios it applies to; sample: stream -> {key: value}.
+    the numbers come from; bases: the base scenarios it applies to; sample: stream -> {key: value};
+    optional: emitted only when the campaign says the plant accepts its keys (draw's `optional`).
     """
 
     name: str
@@ -117,6 +118,7 @@ class Dispersion:
     source: str
     sample: Callable[[Stream], Dict[str, object]]
     bases: Tuple[str, ...] = ("flat", "craters")
+    optional: bool = False  # its keys are new to the plant: drawn only where the plant accepts them
 
 
 @dataclass(frozen=True)
@@ -130,15 +132,22 @@ class Scale:
 # Parameters (one place each). sigma = 1-sigma.
 INITIAL_POS_SIGMA_M = 30.0       # Huang et al. 2014: 30 m overlap differences, 100 x 15 km orbit
 INITIAL_VEL_SIGMA_MPS = 0.03     # the same orbit error in velocity: v_peri * dr / r = 1692 * 30 / 1.752e6
-MASS_SIGMA_KG = 14.0             # 1 % of the 1380 kg burnt from launch (3780 kg) to PDI (2400 kg)
+MASS_HALF_WIDTH_KG = 50.0        # issue 13: a vehicle +-50 kg (uniform)
 THRUST_SCALE_HALF_WIDTH = 0.01   # issue 7: thrust magnitude +-1 %
 EXHAUST_VEL_HALF_WIDTH = 0.005   # issue 7: effective exhaust velocity +-0.5 %
 THRUST_DIR_SIGMA_DEG = 0.1       # project: per transverse axis (0.3 deg 3-sigma engine alignment)
 THRUST_DIR_MAX_DEG = 10.0        # the plant's validator bound (never reached: 100 sigma)
-NAV_POS_BIAS_SIGMA_M = 30.0      # onboard nav initialised from the ground orbit (as INITIAL_POS)
-NAV_VEL_BIAS_SIGMA_MPS = 0.01    # project: the velocimeter era, of the white noise's size
-ALT_BIAS_SIGMA_M = 0.1           # project: of the altimeter noise's size (0.1 m)
+ALONG_TRACK_HALF_WIDTH_DEG = 0.1  # issue 13: perilune displaced +-0.1 deg along track (uniform)
+CROSS_TRACK_HALF_WIDTH_M = 2000.0  # issue 13: perilune displaced +-2 km across track (uniform)
 CAMERA_NOISE_SCALE = (0.5, 1.5)  # project: the map noise x U(0.5, 1.5) of the scenario's value
+
+# Dispersions whose scenario keys a plant may not know yet (issue 13's perilune offsets): emitted
+# only when the plant accepts every key (`plant_accepts`, asked once per campaign), or when forced.
+OPTIONAL_MODES = ("auto", "on", "off")
+
+
+def _uniform(s: "Stream", half_width: float) -> float:
+    return half_width * (2.0 * s.uniform() - 1.0)
 
 
 def _vec_gauss(s: Stream, sigma: float) -> List[float]:
@@ -175,15 +184,16 @@ DISPERSIONS: Tuple[Dispersion, ...] = (
         lambda s: {"dispersion.initial_velocity_error_mps": _vec_gauss(s, INITIAL_VEL_SIGMA_MPS)}),
     Dispersion(
         "mass_offset", ("dispersion.mass_offset_kg",),
-        f"Gaussian, sigma {MASS_SIGMA_KG:g} kg", "kg",
-        "propellant bookkeeping, 1 % of the 1380 kg burnt between launch (Chang'e-3 3780 kg, "
-        "NSSDC/Wikipedia) and powered descent (2400 kg, brief)",
-        lambda s: {"dispersion.mass_offset_kg": MASS_SIGMA_KG * s.gauss()}),
+        f"uniform in [-{MASS_HALF_WIDTH_KG:g}, {MASS_HALF_WIDTH_KG:g}] kg", "kg",
+        "issue 13: a vehicle +-50 kg flown to the same target (the flight software keeps the nominal "
+        "mass); about 3.6 x the 14 kg (1 %) propellant bookkeeping error of the 1380 kg burnt between "
+        "launch (Chang'e-3 3780 kg) and powered descent (2400 kg, brief)",
+        lambda s: {"dispersion.mass_offset_kg": _uniform(s, MASS_HALF_WIDTH_KG)}),
     Dispersion(
         "thrust_scale", ("dispersion.thrust_scale",),
         f"uniform in [{1 - THRUST_SCALE_HALF_WIDTH:g}, {1 + THRUST_SCALE_HALF_WIDTH:g}]", "-",
         "issue 7: thrust magnitude +-1 % (uniform: every value of the tolerance band equally likely)",
-        lambda s: {"dispersion.thrust_scale": 1.0 + THRUST_SCALE_HALF_WIDTH * (2.0 * s.uniform() - 1.0)}),
+        lambda s: {"dispersion.thrust_scale": 1.0 + _uniform(s, THRUST_SCALE_HALF_WIDTH)}),
     Dispersion(
         "thrust_direction", ("dispersion.thrust_dir_error_deg", "dispersion.thrust_dir_azimuth_deg"),
         f"two transverse Gaussians, sigma {THRUST_DIR_SIGMA_DEG:g} deg each: Rayleigh magnitude "
@@ -194,28 +204,48 @@ DISPERSIONS: Tuple[Dispersion, ...] = (
         "exhaust_vel_scale", ("dispersion.exhaust_vel_scale",),
         f"uniform in [{1 - EXHAUST_VEL_HALF_WIDTH:g}, {1 + EXHAUST_VEL_HALF_WIDTH:g}]", "-",
         "issue 7: effective exhaust velocity +-0.5 %",
-        lambda s: {"dispersion.exhaust_vel_scale": 1.0 + EXHAUST_VEL_HALF_WIDTH * (2.0 * s.uniform() - 1.0)}),
+        lambda s: {"dispersion.exhaust_vel_scale": 1.0 + _uniform(s, EXHAUST_VEL_HALF_WIDTH)}),
     Dispersion(
-        "nav_noise", ("sensors.seed",),
-        "a new seed of the navigation/altimeter white noise (sigmas as in the scenario: 0.5 m, 0.01 m/s, 0.1 m)",
-        "-", "scenario [sensors] (project values); a new realisation per run",
-        lambda s: {"sensors.seed": s.seed32()}),
+        "uplink_error", ("uplink.seed",),
+        "a new seed of the uplinked initial state's error per run: the plant draws position and velocity "
+        "errors from the scenario's covariance (30 m, 0.03 m/s 1-sigma per MCI axis, sil/src/uplink.cpp)", "-",
+        "Chang'e-3 ground tracking, 30 m position overlap (Huang et al. 2014); the sigmas are the "
+        "scenario's [uplink] values, only the realisation changes",
+        lambda s: {"uplink.seed": s.seed32()}),
     Dispersion(
-        "nav_pos_bias", ("sensors.pos_bias_m",),
-        f"Gaussian, sigma {NAV_POS_BIAS_SIGMA_M:g} m, the same on every MCI axis (the plant's bias model)", "m",
-        "the onboard navigation starts from the ground orbit: its error is the orbit knowledge (as "
-        "initial_position_error)",
-        lambda s: {"sensors.pos_bias_m": NAV_POS_BIAS_SIGMA_M * s.gauss()}),
+        "imu_errors", ("imu.seed",),
+        "a new IMU seed per run: the plant draws the turn-on biases, scale factors and misalignments "
+        "of both triads, their random walks and the white noise from it (sigmas: the scenario's [imu])", "-",
+        "docs/sensors.md (HG9900-class navigation grade); only the realisation changes",
+        lambda s: {"imu.seed": s.seed32()}),
     Dispersion(
-        "nav_vel_bias", ("sensors.vel_bias_mps",),
-        f"Gaussian, sigma {NAV_VEL_BIAS_SIGMA_MPS:g} m/s, the same on every MCI axis", "m/s",
-        "project: of the size of the velocity noise (0.01 m/s); held from perilune to touchdown",
-        lambda s: {"sensors.vel_bias_mps": NAV_VEL_BIAS_SIGMA_MPS * s.gauss()}),
+        "star_tracker_noise", ("star_tracker.seed",),
+        "a new star tracker noise seed per run (10 arcsec 1-sigma per axis, the scenario's)", "-",
+        "docs/sensors.md; only the realisation changes",
+        lambda s: {"star_tracker.seed": s.seed32()}),
     Dispersion(
-        "alt_bias", ("sensors.alt_bias_m",),
-        f"Gaussian, sigma {ALT_BIAS_SIGMA_M:g} m", "m",
-        "project: of the size of the altimeter noise (0.1 m)",
-        lambda s: {"sensors.alt_bias_m": ALT_BIAS_SIGMA_M * s.gauss()}),
+        "range_sensor_noise", ("range_sensor.seed",),
+        "a new range sensor noise seed per run (0.1 % of range + 0.1 m 1-sigma, the scenario's)", "-",
+        "docs/sensors.md (NAVSPEC); only the realisation changes",
+        lambda s: {"range_sensor.seed": s.seed32()}),
+    Dispersion(
+        "velocimeter_errors", ("velocimeter.seed",),
+        "a new velocimeter seed per run: per-beam turn-on scale factor (5e-4 1-sigma) and the white "
+        "noise (0.02 m/s + 0.1 %) drawn by the plant from it", "-",
+        "docs/sensors.md (NAVSPEC); only the realisation changes",
+        lambda s: {"velocimeter.seed": s.seed32()}),
+    Dispersion(
+        "perilune_along_track", ("orbit.along_track_offset_deg",),
+        f"uniform in [-{ALONG_TRACK_HALF_WIDTH_DEG:g}, {ALONG_TRACK_HALF_WIDTH_DEG:g}] deg", "deg",
+        "issue 13: the perilune displaced +-0.1 deg along track, flown to the same target; optional "
+        "(emitted only when the plant accepts the key)",
+        lambda s: {"orbit.along_track_offset_deg": _uniform(s, ALONG_TRACK_HALF_WIDTH_DEG)}, optional=True),
+    Dispersion(
+        "perilune_cross_track", ("orbit.cross_track_offset_m",),
+        f"uniform in [-{CROSS_TRACK_HALF_WIDTH_M:g}, {CROSS_TRACK_HALF_WIDTH_M:g}] m", "m",
+        "issue 13: the perilune displaced +-2 km across track, flown to the same target; optional "
+        "(emitted only when the plant accepts the key)",
+        lambda s: {"orbit.cross_track_offset_m": _uniform(s, CROSS_TRACK_HALF_WIDTH_M)}, optional=True),
     Dispersion(
         "terrain_seed", ("terrain.seed",),
         "a new crater world per run (uniform 32-bit seed)", "-",
@@ -258,17 +288,22 @@ def check_names(only: Optional[Sequence[str]]) -> None:
             raise ValueError(f"dispersion {name!r} unknown: must be one of {', '.join(NAMES)}")
 
 
-def draw(run_seed: int, base: str, base_values: Dict[str, float], only: Optional[Sequence[str]] = None) -> Draw:
+def draw(run_seed: int, base: str, base_values: Dict[str, float], only: Optional[Sequence[str]] = None,
+         optional: Sequence[str] = ()) -> Draw:
     """Every dispersion of one run, from its seed alone. base_values: the numbers of the base
     scenario that a Scale multiplies (read from the base file: one place for each number).
     only: draw just these dispersions (the others keep the base scenario's values); each has its
-    own stream, so a dispersion drawn alone takes the value it has in the full run."""
+    own stream, so a dispersion drawn alone takes the value it has in the full run.
+    optional: the optional dispersions to emit (those whose keys the plant accepts, `resolve_optional`);
+    the others of that kind are left out (the base scenario's value: none)."""
     if base not in ("flat", "craters"):
         raise ValueError(f"base {base!r} unknown: must be flat or craters")
     check_names(only)
     d = Draw(run_seed, base)
     for disp in DISPERSIONS:
         if base not in disp.bases or (only is not None and disp.name not in only):
+            continue
+        if disp.optional and disp.name not in optional:
             continue
         out = disp.sample(Stream(run_seed, disp.name))
         factor = None
@@ -290,3 +325,46 @@ def draw(run_seed: int, base: str, base_values: Dict[str, float], only: Optional
     # The plant's own draws (its sigmas) stay at 0: every number is drawn here and written out.
     d.overrides["dispersion.seed"] = Stream(run_seed, "dispersion.seed").seed32()
     return d
+
+
+OPTIONAL_NAMES = tuple(d.name for d in DISPERSIONS if d.optional)
+
+
+def plant_accepts(land_bin: str, key: str, timeout_s: float = 30.0) -> bool:
+    """Does the plant's scenario loader know `key` ("section.key")? Asked through
+    `land --check-config` on a two-line file (a loader refuses an unknown key with 'unknown key')."""
+    import os
+    import subprocess
+    import tempfile
+
+    section, short = key.split(".", 1)
+    with tempfile.TemporaryDirectory(prefix="mc-probe-") as d:
+        path = os.path.join(d, "probe.toml")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(f"[{section}]\n{short} = 0.0\n")
+        p = subprocess.run([land_bin, "--check-config", path], capture_output=True, text=True, timeout=timeout_s)
+    text = p.stdout + p.stderr
+    if "unknown key" in text:
+        return False
+    if p.returncode != 0:
+        raise RuntimeError(f"{land_bin} --check-config: exit {p.returncode}: {text.strip()[-300:]}")
+    return True
+
+
+def resolve_optional(mode: str, land_bin: str) -> Tuple[str, ...]:
+    """The optional dispersions a campaign emits: 'off' none, 'on' all (the plant must accept them:
+    an error otherwise), 'auto' those whose keys the plant accepts."""
+    if mode not in OPTIONAL_MODES:
+        raise ValueError(f"optional mode {mode!r} unknown: must be one of {', '.join(OPTIONAL_MODES)}")
+    if mode == "off":
+        return ()
+    out = []
+    for d in DISPERSIONS:
+        if not d.optional:
+            continue
+        ok = all(plant_accepts(land_bin, k) for k in d.keys)
+        if not ok and mode == "on":
+            raise ValueError(f"dispersion {d.name}: the plant ({land_bin}) does not accept {', '.join(d.keys)}")
+        if ok:
+            out.append(d.name)
+    return tuple(out)
