@@ -22,7 +22,7 @@ TOOL = ("-m", "tools.docs.gendocs")  # run from the repository root
 def docs(tmp_path):
     (tmp_path / "docs").mkdir()
     shutil.copy(ROOT / "README.md", tmp_path / "README.md")
-    for f in ("results.md", "montecarlo.md"):
+    for f in ("results.md", "montecarlo.md", "navigation.md"):
         shutil.copy(ROOT / "docs" / f, tmp_path / "docs" / f)
     shutil.copytree(ROOT / "docs" / "data", tmp_path / "docs" / "data")
     return tmp_path

@@ -318,6 +318,32 @@ def montecarlo_final(src):
            f"{rec['how']})", "\n".join(L)
 
 
+# ---------------------------------------------------------------- docs/navigation.md
+
+NAV_CAMPAIGN = "docs/data/nav_campaign.json"
+
+
+def navigation_campaign(src):
+    """issue 12's navigation targets over the dispersed campaign (make nav-campaign), from its record."""
+    from ..montecarlo import navigation  # the campaign's own table (pure Python)
+
+    path = src.docs / NAV_CAMPAIGN
+    if not path.exists():
+        raise NoRecord(NAV_CAMPAIGN)
+    s = src.json(NAV_CAMPAIGN, "the recorded navigation campaign summary", src.docs)
+    rec, p = s["recorded"], s["params"]
+    left = p.get("optional_left_out") or []
+    L = [_wrap(f"`{p['command']}` ({s['runs']} runs, base {p['base']}, {p['jobs']} workers, "
+               f"{p['wall_s'] / 60:.1f} min): runner errors {s['runner_errors']}, {s['landed']} landed, "
+               f"{s['all_gates']} with every gate; "
+               + ("every target met." if s["all_targets_pass"] else
+                  f"targets missed: {', '.join(t['name'] for t in s['targets'] if not t['pass'])}.")
+               + (f" Left out (the plant did not accept their keys): {', '.join(left)}." if left else "")), "",
+         navigation.markdown(dict(s, params=dict(p))).split("\n", 4)[4].rstrip("\n")]
+    return f"{NAV_CAMPAIGN} (refresh: `make nav-campaign`, then `make docs-record ITEMS=nav-campaign`; " \
+           f"{rec['date']}, {rec['how']})", "\n".join(L)
+
+
 # ---------------------------------------------------------------- registry
 
 # name: (file, renderer). A renderer runs programs (live) or reads records; see the module docstrings.
@@ -331,6 +357,7 @@ BLOCKS = {
     "results-end-states": ("docs/results.md", results_end_states),
     "results-analysis": ("docs/results.md", results_analysis),
     "montecarlo-final": ("docs/montecarlo.md", montecarlo_final),
+    "navigation-campaign": ("docs/navigation.md", navigation_campaign),
 }
 # Blocks that stay "recorded" (not checked) until their record exists.
 OPTIONAL = {"montecarlo-final"}

@@ -7,7 +7,7 @@ import os
 import re
 import statistics
 
-from .blocks import ANALYSIS, MC_KEEP, MONTECARLO
+from .blocks import ANALYSIS, MC_KEEP, MONTECARLO, NAV_CAMPAIGN
 from .sources import CRATERS, DEFAULT, PERF, DocsError, landing_stamp, need
 
 
@@ -91,6 +91,13 @@ def record_montecarlo(src):
     return {"file": rel}
 
 
+def record_nav_campaign(src):
+    s = src.json("build/nav_campaign/summary.json", "the navigation campaign's summary (run `make nav-campaign` first)")
+    stamp = _stamp(src, "build/nav_campaign/summary.json of `make nav-campaign`, copied by make docs-record")
+    (src.docs / NAV_CAMPAIGN).write_text(json.dumps(dict(s, recorded=stamp), indent=1) + "\n")
+    return {"file": NAV_CAMPAIGN}
+
+
 def record_optimum_hover30(src):
     rel = "build/optimal/optimum_hover30.json"
     d = src.json(rel, "the 30 s hover optimum (run `.venv/bin/python -m tools.optimal.solve --hover-time 30 "
@@ -108,12 +115,13 @@ RECORDS = {  # item: (function, how it is measured)
     "analysis": (record_analysis, "make docs-record"),
     "montecarlo": (record_montecarlo, "build/montecarlo/summary.json copied by make docs-record"),
     "optimum-hover30": (record_optimum_hover30, "build/optimal/optimum_hover30.json copied by make docs-record"),
+    "nav-campaign": (record_nav_campaign, "build/nav_campaign/summary.json copied by make docs-record"),
 }
 # What `make docs-record` measures without ITEMS (the others need a slow run first: a campaign, a solve).
 DEFAULT_RECORDS = ["land", "bench-sil", "bench-hazard", "bench-fsw", "arm", "coverage", "analysis"]
 RECORD_KEY = {"land": "land_wall", "bench-sil": "bench_sil", "bench-hazard": "bench_hazard", "bench-fsw": "bench_fsw",
               "arm": "arm", "coverage": "coverage", "analysis": "analysis", "montecarlo": "montecarlo_record",
-              "optimum-hover30": "optimum_hover30"}
+              "optimum-hover30": "optimum_hover30", "nav-campaign": "nav_campaign_record"}
 
 
 def cmd_record(src, items):

@@ -11,7 +11,7 @@ import subprocess
 from .. import land_runner
 
 HERE = pathlib.Path(__file__).resolve().parent
-DOC_FILES = ("README.md", "docs/results.md", "docs/montecarlo.md")
+DOC_FILES = ("README.md", "docs/results.md", "docs/montecarlo.md", "docs/navigation.md")
 DEFAULT = "sil/scenarios/default.toml"
 CRATERS = "sil/scenarios/craters.toml"
 OPTIMUM = "tools/optimal/optimum.json"
