@@ -256,9 +256,9 @@ def test_generated_scenario_is_accepted_and_flown(tmp_path):
 SUCCESS_FLOOR = 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="issue 12, measured on the filter: 48/50 (craters seed 779833627 "
-                   "fine_avoidance.horizontal_speed_at_30m 0.175 m/s; craters seed 4238821527 main_braking.speed_at_3km "
-                   "58.45 m/s); the Monte Carlo does not yet draw the uplink error per run (uplink.seed)")
+@pytest.mark.xfail(strict=True, reason="measured on the filter with the uplink and raw sensors' seeds drawn per run "
+                   "and the mass +-50 kg: 49/50 (craters seed 899128753 fine_avoidance.horizontal_speed_at_30m "
+                   "0.145 m/s; make montecarlo-run RUN_SEED=899128753 BASE=craters)")
 def test_short_campaign_meets_the_success_floor(short_campaign):
     _, s, records = short_campaign
     sc = s["success"]

@@ -237,7 +237,7 @@ def print_summary(s: Dict[str, object], out_dir: str) -> None:
     fu = s["fuel"]["used"]  # type: ignore[index]
     if fu.get("n"):  # type: ignore[union-attr]
         f = s["fuel"]
-        print(f"  fuel used: mean {fu['mean']:.2f} kg, sd {fu['sd']:.2f}, max {fu['max']:.2f} kg "
+        print(f"  fuel used: mean {fu['mean']:.2f} kg, sd {fu['sd']:.2f}, p99 {fu['p99']:.2f}, max {fu['max']:.2f} kg "
               f"(brief nominal {f['brief_nominal_kg']:g} kg, tank {f['tank_kg']:g} kg: smallest margin "  # type: ignore[index]
               f"{f['margin_to_tank_kg']['min']:.1f} kg)")  # type: ignore[index]
     tg = s.get("target") or {}

@@ -353,16 +353,27 @@ def plant_accepts(land_bin: str, key: str, timeout_s: float = 30.0) -> bool:
 
 def resolve_optional(mode: str, land_bin: str) -> Tuple[str, ...]:
     """The optional dispersions a campaign emits: 'off' none, 'on' all (the plant must accept them:
-    an error otherwise), 'auto' those whose keys the plant accepts."""
+    an error otherwise), 'auto' those whose keys the plant accepts (a plant whose check fails, e.g.
+    crashes, accepts none: the campaign then reports its runs' errors)."""
     if mode not in OPTIONAL_MODES:
         raise ValueError(f"optional mode {mode!r} unknown: must be one of {', '.join(OPTIONAL_MODES)}")
     if mode == "off":
         return ()
+    import subprocess
+    import sys
+
     out = []
     for d in DISPERSIONS:
         if not d.optional:
             continue
-        ok = all(plant_accepts(land_bin, k) for k in d.keys)
+        try:
+            ok = all(plant_accepts(land_bin, k) for k in d.keys)
+        except (RuntimeError, OSError, subprocess.TimeoutExpired) as e:
+            if mode == "on":
+                raise ValueError(f"dispersion {d.name}: cannot ask the plant: {e}") from e
+            # auto: a plant that cannot say it accepts the keys does not get them; its runs show the rest
+            print(f"montecarlo: note: {d.name} left out: {e}", file=sys.stderr)
+            ok = False
         if not ok and mode == "on":
             raise ValueError(f"dispersion {d.name}: the plant ({land_bin}) does not accept {', '.join(d.keys)}")
         if ok:
