@@ -315,3 +315,59 @@ def test_strict_cross_check_fails_on_a_different_report(landing, cut_log, tmp_pa
                         "--no-plots"])
     err = capsys.readouterr().err
     assert rc == 4 and "DIFFERS fast_adjustment.fuel_kg" in err, err
+
+
+def _raw_nav_pairs(path):
+    """{step: (FSW_HK, SIL_TRUTH)} decoded here with the generated types alone (not landing_log)."""
+    import lcm
+    from lander import housekeeping_t, plant_truth_t
+    hk, tr = {}, {}
+    ev_log = lcm.EventLog(str(path), "r")
+    for ev in ev_log:
+        if ev.channel == "FSW_HK":
+            m = housekeeping_t.decode(ev.data)
+            hk[m.step] = m
+        elif ev.channel == "SIL_TRUTH":
+            m = plant_truth_t.decode(ev.data)
+            tr[m.step] = m
+    ev_log.close()
+    return {s: (hk[s], tr[s]) for s in tr if s in hk}
+
+
+def test_nav_error_plot_is_estimate_minus_truth(landing, log, rj):
+    """The navigation error figure draws, at sampled times, exactly FSW_HK's estimate minus SIL_TRUTH
+    (decoded here on their own) and the filter's 3-sigma from FSW_HK's covariance diagonal; at
+    ignition its numbers are report.json's navigation.ignition."""
+    fig = plots.plot_nav_errors(log, fswdefs.phase_names())
+    lines = {ln.get_gid(): ln for ax in fig.axes for ln in ax.get_lines() if ln.get_gid()}
+    for gid in ("err:position x", "err:velocity z", "err:|position|", "err:|velocity|", "err:filter radial",
+                "err:guidance altitude", "err:vertical rate", "bound:|position|", "bound:vertical rate"):
+        assert gid in lines, gid
+    t = np.asarray(lines["err:|position|"].get_xdata())
+    assert t.size > 1000 and np.all(np.diff(t) > 0)
+    pairs = _raw_nav_pairs(landing["dir"] / "landing.lcmlog")
+    by_t = {round(tr.utime / 1e6, 6): (hk, tr) for hk, tr in pairs.values()}
+    for k in np.linspace(0, t.size - 1, 7).astype(int):
+        hk, tr = by_t[round(float(t[k]), 6)]
+        assert hk.nav_running and hk.nav_t_s == pytest.approx(tr.utime / 1e6, abs=1e-9)
+        r_t, v_t = np.array(tr.r_mci_m), np.array(tr.v_mci_mps)
+        up = r_t / np.linalg.norm(r_t)
+        dr, dv = np.array(hk.nav_r_mci_m) - r_t, np.array(hk.nav_v_mci_mps) - v_t
+        pp, pv = np.array(hk.nav_p_pos_m2), np.array(hk.nav_p_vel_m2ps2)
+        want = {"err:position x": dr[0], "err:velocity z": dv[2], "err:|position|": np.linalg.norm(dr),
+                "err:|velocity|": np.linalg.norm(dv), "err:filter radial": dr @ up,
+                "err:guidance altitude": hk.alt_m - tr.alt_m, "err:vertical rate": dv @ up,
+                "bound:|position|": 3 * np.sqrt(pp.sum()), "bound:vertical rate": 3 * np.sqrt(up ** 2 @ pv),
+                "bound:position x": 3 * np.sqrt(pp[0])}
+        for gid, v in want.items():
+            got = np.asarray(lines[gid].get_ydata())[k]
+            assert got == pytest.approx(v, rel=1e-9, abs=1e-9), (gid, float(t[k]))
+    ig = rj["navigation"]["ignition"]
+    e = landing_log.nav_errors(log)
+    assert e["t_s"][0] == ig["t_s"] == 0
+    for key, mine in (("pos_err_m", "pos_err_m"), ("alt_err_m", "alt_err_m"), ("vel_err_mps", "vel_err_mps"),
+                      ("vertical_vel_err_mps", "vz_err_mps"), ("pos_3sigma_m", "pos_3sigma_m"),
+                      ("vel_3sigma_mps", "vel_3sigma_mps")):
+        assert e[mine][0] == pytest.approx(ig[key], rel=1e-5, abs=1e-6), key
+    text = (landing["dir"] / "plots" / "report.md").read_text()
+    assert "](nav_errors.png)" in text and "minus SIL_TRUTH" in text

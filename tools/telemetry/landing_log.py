@@ -108,7 +108,8 @@ def _by_step(msgs):
 
 HK_FIELDS = ("utime", "step", "phase", "phase_time_s", "engine_on", "thrust_N", "dir_mci", "pitch_deg", "alt_m",
              "vz_mps", "hspeed_mps", "speed_mps", "mass_est_kg", "tgo_s", "target_mci_m", "status", "faults",
-             "faults_latched", "app_faults", "app_faults_latched", "image_request_id", "image_kind")
+             "faults_latched", "app_faults", "app_faults_latched", "image_request_id", "image_kind",
+             "nav_running", "nav_t_s", "nav_r_mci_m", "nav_v_mci_mps", "nav_p_pos_m2", "nav_p_vel_m2ps2")
 CMD_FIELDS = ("utime", "step", "engine_on", "thrust_N", "phase", "safe", "image_request_id")
 TRUTH_FIELDS = ("utime", "step", "r_mci_m", "v_mci_mps", "mass_kg", "fuel_used_kg", "axis_mci", "engine_on",
                 "thrust_N", "alt_m", "vz_mps", "hspeed_mps", "lat_deg", "lon_deg", "east_m", "north_m",
@@ -482,3 +483,51 @@ def key_points(log, names, radius_m=None):
     pts["touchdown"] = KeyPoint("touchdown", "touchdown", np.array(r_td) if r_td is not None else None,
                                 "SIL_TRUTH (last, in contact)")
     return pts
+
+
+def nav_errors(log):
+    """The navigation's errors, estimate minus truth, at every SIL_TRUTH sample (10 Hz) whose step has an
+    FSW_HK with the filter running and the estimate valid at the sample's time (nav_t_s), as
+    sil/src/nav_accuracy.cpp computes them for report.json, with the filter's 3-sigma bounds from the
+    covariance diagonal of FSW_HK:
+
+    t_s; pos_err_m = |r_est - r_true| against pos_3sigma_m = 3 sqrt(trace P_pos); radial_err_m =
+    (r_est - r_true) . up against radial_3sigma_m = 3 sqrt(sum_i up_i^2 P_pos,ii) (the diagonal only:
+    FSW_HK carries no correlations); alt_err_m = FSW_HK.alt_m (the height guidance uses) - SIL_TRUTH.alt_m
+    (the true height above the true terrain), drawn against the same radial bound; vel_err_mps,
+    vel_3sigma_mps; vz_err_mps = (v_est - v_true) . up against vz_3sigma_mps. up: the true radial unit
+    vector. Per MCI axis (N x 3): dr_mci_m, dv_mci_mps against pos_axis_3sigma_m, vel_axis_3sigma_mps =
+    3 sqrt(P_ii) (the components report.json's outside_3sigma_fraction counts). Empty arrays when the
+    log has no such pair."""
+    hk, tr = log.hk, log.truth
+    keys = ("t_s", "pos_err_m", "pos_3sigma_m", "radial_err_m", "radial_3sigma_m", "alt_err_m", "vel_err_mps",
+            "vel_3sigma_mps", "vz_err_mps", "vz_3sigma_mps")
+    out = {k: np.zeros(0) for k in keys}
+    out.update({k: np.zeros((0, 3)) for k in ("dr_mci_m", "dv_mci_mps", "pos_axis_3sigma_m", "vel_axis_3sigma_mps")})
+    if not hk.get("step", np.zeros(0)).size or not tr.get("step", np.zeros(0)).size:
+        return out
+    row_of = {int(s): i for i, s in enumerate(hk["step"])}
+    pairs = [(row_of[int(s)], j) for j, s in enumerate(tr["step"]) if int(s) in row_of]
+    if not pairs:
+        return out
+    hi = np.array([i for i, _ in pairs])
+    tj = np.array([j for _, j in pairs])
+    ok = (hk["nav_running"][hi] > 0) & (np.abs(hk["nav_t_s"][hi] - tr["t_s"][tj]) < 0.5e-6)
+    ok &= np.all(hk["nav_p_pos_m2"][hi] > 0, axis=1) & np.all(hk["nav_p_vel_m2ps2"][hi] > 0, axis=1)
+    ok &= tr["touched_down"][tj] == 0  # after contact the estimate is not the vehicle's (as report.json)
+    hi, tj = hi[ok], tj[ok]
+    r_t = tr["r_mci_m"][tj]
+    up = r_t / np.linalg.norm(r_t, axis=1)[:, None]
+    dr = hk["nav_r_mci_m"][hi] - r_t
+    dv = hk["nav_v_mci_mps"][hi] - tr["v_mci_mps"][tj]
+    pp, pv = hk["nav_p_pos_m2"][hi], hk["nav_p_vel_m2ps2"][hi]
+    out.update({
+        "t_s": tr["t_s"][tj],
+        "pos_err_m": np.linalg.norm(dr, axis=1), "pos_3sigma_m": 3.0 * np.sqrt(pp.sum(axis=1)),
+        "radial_err_m": np.sum(dr * up, axis=1), "radial_3sigma_m": 3.0 * np.sqrt(np.sum(up * up * pp, axis=1)),
+        "alt_err_m": hk["alt_m"][hi] - tr["alt_m"][tj],
+        "vel_err_mps": np.linalg.norm(dv, axis=1), "vel_3sigma_mps": 3.0 * np.sqrt(pv.sum(axis=1)),
+        "vz_err_mps": np.sum(dv * up, axis=1), "vz_3sigma_mps": 3.0 * np.sqrt(np.sum(up * up * pv, axis=1)),
+        "dr_mci_m": dr, "dv_mci_mps": dv, "pos_axis_3sigma_m": 3.0 * np.sqrt(pp), "vel_axis_3sigma_mps": 3.0 * np.sqrt(pv),
+    })
+    return out

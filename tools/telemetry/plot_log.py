@@ -4,7 +4,7 @@
     .venv/bin/python -m tools.telemetry.plot_log LOG --out DIR [--report-json FILE] [--run-json FILE] [--strict]
                                                  [--no-plots]
 
-Writes DIR/{altitude,speed,thrust,mass,phases,ground_track}.png and DIR/report.md (per-phase table, gates,
+Writes DIR/{altitude,speed,thrust,mass,phases,ground_track,nav_errors}.png and DIR/report.md (per-phase table, gates,
 touchdown, hazard answers, fault bits and counters of the last FSW_HK, LCM statistics, the plots).
 --report-json (the run's report.json, optional): its numbers are cross-checked against the log's and the
 per-phase end states are taken from it; run.json next to it (or --run-json) adds the run's LCM numbers.

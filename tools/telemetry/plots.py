@@ -3,13 +3,14 @@ names and returns a figure of the size PLOTS gives; save_all() writes them all."
 import warnings
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.colors import BoundaryNorm, ListedColormap  # noqa: E402
 
-from .landing_log import great_circle_m, key_points, local_frame  # noqa: E402
+from .landing_log import great_circle_m, key_points, local_frame, nav_errors  # noqa: E402
 
 DPI = 100
 # name -> (width, height) [px] of each PNG (the tests check the files against this).
@@ -20,6 +21,7 @@ PLOTS = {
     "mass": (1200, 800),
     "phases": (1200, 640),
     "ground_track": (2400, 640),
+    "nav_errors": (1600, 1200),
 }
 # Ground points of the landing (landing_log.key_points) on the ground track: marker, size, colour.
 KEY_STYLE = {
@@ -376,6 +378,66 @@ def plot_ground_track(log, names, drawn=None):
     return fig
 
 
+AXIS_COLOURS = ("tab:blue", "tab:orange", "tab:green")
+
+
+def _bounded(ax, t, err, bound, colour, label, signed=True):
+    """An error series and its filter bound (+-bound when signed, else +bound), the share outside in the label."""
+    out = float(np.mean(np.abs(err) > bound)) if len(err) else 0.0
+    ax.plot(t, err, lw=0.8, color=colour, label=f"{label} ({100 * out:.1f} % outside)", gid=f"err:{label}")
+    ax.plot(t, bound, lw=0.8, ls="--", color=colour, alpha=0.8, gid=f"bound:{label}")
+    if signed:
+        ax.plot(t, -bound, lw=0.8, ls="--", color=colour, alpha=0.8)
+
+
+def plot_nav_errors(log, names):
+    """The navigation's errors (estimate in FSW_HK minus SIL_TRUTH, landing_log.nav_errors) against the
+    filter's 3-sigma bounds: per MCI axis (what report.json's outside_3sigma_fraction counts), the 3-D
+    norms, the altitude (the filter's radial error and the height guidance uses) and the vertical rate."""
+    fig, axs = _figure("nav_errors", 3, 2, sharex=True)
+    e = nav_errors(log)
+    t = e["t_s"]
+    (ap, av), (anp, anv), (aalt, avz) = axs
+    if not t.size:
+        for ax in axs.flat:
+            _empty(ax, "navigation estimate (FSW_HK nav_*) with truth (SIL_TRUTH)")
+        fig.tight_layout()
+        return fig
+    for i, axis in enumerate("xyz"):
+        _bounded(ap, t, e["dr_mci_m"][:, i], e["pos_axis_3sigma_m"][:, i], AXIS_COLOURS[i], f"position {axis}")
+        _bounded(av, t, e["dv_mci_mps"][:, i], e["vel_axis_3sigma_mps"][:, i], AXIS_COLOURS[i], f"velocity {axis}")
+    ap.set_ylabel("position error [m], MCI")
+    av.set_ylabel("velocity error [m/s], MCI")
+    ap.set_title("Estimate minus truth per MCI axis, +-3 sigma (dashed: the filter's)")
+    av.set_title("Velocity per MCI axis, +-3 sigma")
+    av.set_yscale("symlog", linthresh=0.01)
+    _bounded(anp, t, e["pos_err_m"], e["pos_3sigma_m"], "tab:blue", "|position|", signed=False)
+    _bounded(anv, t, e["vel_err_mps"], e["vel_3sigma_mps"], "tab:blue", "|velocity|", signed=False)
+    anp.set_ylabel("|r est - r true| [m]")
+    anv.set_ylabel("|v est - v true| [m/s]")
+    anv.set_yscale("log")
+    _bounded(aalt, t, e["radial_err_m"], e["radial_3sigma_m"], "tab:blue", "filter radial")
+    aalt.plot(t, e["alt_err_m"], lw=0.5, color="tab:red", alpha=0.45, zorder=1, gid="err:guidance altitude",
+              label="height guidance uses (FSW_HK alt_m) - true height above the terrain")
+    aalt.set_yscale("symlog", linthresh=1.0)
+    aalt.set_ylabel("altitude error [m]")
+    aalt.set_title("Altitude (bound from the covariance diagonal: FSW_HK has no correlations)", fontsize=9)
+    _bounded(avz, t, e["vz_err_mps"], e["vz_3sigma_mps"], "tab:blue", "vertical rate")
+    avz.set_yscale("symlog", linthresh=0.01)
+    avz.set_ylabel("vertical rate error [m/s]")
+    plain = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")  # no mathtext: a second less per figure
+    for ax in axs.flat:
+        ax.yaxis.set_major_formatter(plain)
+        _phase_lines(ax, log, names, label=ax in (ap, av))
+        ax.grid(alpha=0.3)
+        ax.legend(loc="lower left", fontsize=7)
+    for ax in axs[-1]:
+        ax.set_xlabel("simulated time since ignition [s]")
+    # fixed margins: tight_layout would draw the six symlog panels once more (seconds per landing)
+    fig.subplots_adjust(left=0.07, right=0.985, bottom=0.06, top=0.96, wspace=0.18, hspace=0.12)
+    return fig
+
+
 PLOT_FUNCS = {
     "altitude": plot_altitude,
     "speed": plot_speed,
@@ -383,6 +445,7 @@ PLOT_FUNCS = {
     "mass": plot_mass,
     "phases": plot_phases,
     "ground_track": plot_ground_track,
+    "nav_errors": plot_nav_errors,
 }
 
 

@@ -292,6 +292,11 @@ def build(log, plot_paths, drawn, report_json=None, run_json=None, report_json_p
         md += [f"### {name.replace('_', ' ')}", "", f"![{name}]({p.name})", ""]
     if "ground_track" in plot_paths:
         md += [f"Ground track: {drawn['elevation_maps']} elevation map(s), {drawn['safety_maps']} safety map(s) drawn.", ""]
+    if "nav_errors" in plot_paths:
+        md += ["Navigation errors (nav errors): the estimate of FSW_HK (nav_r_mci_m, nav_v_mci_mps, alt_m) minus "
+               "SIL_TRUTH at each truth sample, against the filter's 3-sigma bounds from FSW_HK's covariance "
+               "diagonal (dashed), per MCI axis, as 3-D norms, in altitude and in vertical rate; the share of "
+               "samples outside the bound in each legend.", ""]
     return "\n".join(md) + "\n", cc
 
 
