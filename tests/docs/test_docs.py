@@ -1,7 +1,7 @@
 """make docs-check must fail, with a clear message and a diff, when a generated block of the docs
 differs from what the code and the records produce; and pass on the committed docs.
 
-Each test works on a temporary copy of the docs (README.md, docs/results.md, docs/montecarlo.md,
+Each test works on a temporary copy of the docs (README.md, docs/results.md, docs/montecarlo.md, docs/navigation.md,
 docs/data/), with the programs of the repository (build/bin/land, make orbit) run by
 `python -m tools.docs.gendocs` through --root, the copy given by --docs-root.
 """
@@ -45,7 +45,7 @@ def block(text, name):
 def test_committed_docs_pass(docs):
     rc, out = gendocs("check", docs)
     assert rc == 0, out
-    assert re.search(r"docs-check: \d+ generated blocks in 3 files equal", out), out
+    assert re.search(r"docs-check: \d+ generated blocks in 4 files equal", out), out
 
 
 def test_hand_edited_number_fails_with_diff(docs):

@@ -160,3 +160,33 @@ def test_issue12_target_on_the_short_campaign(nav_campaign, name):
     _, s, _ = nav_campaign
     t = next(t for t in s["targets"] if t["name"] == name)
     assert t["pass"], f"{name}: {t['value']:.4g} against {t.get('lo', '')} {t['op']} {t['limit']:g}"
+
+
+def test_docs_block_is_rendered_from_the_record(tmp_path):
+    """docs/navigation.md's [navigation-campaign] block is the campaign's own table, rendered from
+    docs/data/nav_campaign.json: a hand-edited number fails make docs-check, make docs puts it back."""
+    import re
+    import shutil
+
+    (tmp_path / "docs").mkdir()
+    shutil.copy(os.path.join(ROOT, "README.md"), tmp_path / "README.md")
+    for f in ("results.md", "montecarlo.md", "navigation.md"):
+        shutil.copy(os.path.join(ROOT, "docs", f), tmp_path / "docs" / f)
+    shutil.copytree(os.path.join(ROOT, "docs", "data"), tmp_path / "docs" / "data")
+    rec = json.load(open(tmp_path / "docs" / "data" / "nav_campaign.json"))
+    doc = tmp_path / "docs" / "navigation.md"
+    text = doc.read_text()
+    assert navigation.markdown_table(rec) in text
+    t = next(t for t in rec["targets"] if t["name"] == "cutoff_alt_err_m")
+    old = f"| {t['value']:.3f} | {t['max']:.3f} | <= 0.3 |"
+    assert old in text
+    doc.write_text(text.replace(old, f"| {t['value'] - 0.1:.3f} | {t['max']:.3f} | <= 0.3 |"))
+
+    def gendocs(mode):
+        return subprocess.run([PY, "-m", "tools.docs.gendocs", mode, "--root", ROOT, "--docs-root", str(tmp_path),
+                               "--only", "docs/navigation.md"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    p = gendocs("check")
+    assert p.returncode == 1 and "docs/navigation.md [navigation-campaign]" in p.stdout + p.stderr, p.stdout + p.stderr
+    assert gendocs("render").returncode == 0
+    assert doc.read_text() == text
+    assert re.search(r"`make nav-campaign N=\d+ SEED=\d+ BASE=\w+`", text)
