@@ -398,6 +398,7 @@ static void write_output(const fsw_state_t *st, const fsw_command_t *cmd, const 
     out->accel_scale = st->est.accel_scale;
     out->tgo_s = st->tgo_s;
     out->pitch_deg = st->pitch_deg;
+    out->law = st->law;
     out->target_mci_m = st->frame_valid ? st->frame.origin_mci_m : vec3_make(0.0, 0.0, 0.0);
     out->nav_rejects = st->nav_rejects;
     out->site_rejects = st->site_rejects;

@@ -25,17 +25,17 @@ const phase_desc_t *phase_desc(fsw_phase_t p)
                                    .next = PHASE_COARSE_AVOIDANCE, .nav_lost = PHASE_NAV_LOST_DEAD_RECKON,
                                    .terminal = 0u},
         [PHASE_COARSE_AVOIDANCE] = {.entry = PHASE_ENTRY_COARSE_IMAGE, .hold_law = PHASE_LAW_NONE, .hold_target = PHASE_ALT_NONE,
-                                    .law = PHASE_LAW_COAST_BRAKE, .target = PHASE_ALT_HOVER,
+                                    .law = PHASE_LAW_DESCENT, .target = PHASE_ALT_HOVER,
                                     .end_when = PHASE_COND_ARRIVED, .gate_alt = PHASE_ALT_NONE,
                                     .floor_alt = PHASE_ALT_HOVER_FLOOR, .timeout = PHASE_TIMEOUT_COARSE,
                                     .next = PHASE_FINE_AVOIDANCE, .nav_lost = PHASE_NAV_LOST_SAFE_HOLD,
                                     .terminal = 0u},
         [PHASE_FINE_AVOIDANCE] = {.entry = PHASE_ENTRY_FINE_IMAGE, .hold_law = PHASE_LAW_QUINTIC_HOLD, .hold_target = PHASE_ALT_HOVER,
-                                  .law = PHASE_LAW_COAST_BRAKE, .target = PHASE_ALT_FINE_END,
+                                  .law = PHASE_LAW_DESCENT, .target = PHASE_ALT_FINE_END,
                                   .end_when = PHASE_COND_ARRIVED | PHASE_COND_ALT_AHEAD, .gate_alt = PHASE_ALT_FINE_END,
                                   .floor_alt = PHASE_ALT_FINE_FLOOR, .timeout = PHASE_TIMEOUT_NONE,
                                   .next = PHASE_SLOW_DESCENT, .nav_lost = PHASE_NAV_LOST_SAFE_HOLD, .terminal = 0u},
-        [PHASE_SLOW_DESCENT] = {.entry = PHASE_ENTRY_NONE, .hold_law = PHASE_LAW_NONE, .hold_target = PHASE_ALT_NONE, .law = PHASE_LAW_COAST_BRAKE,
+        [PHASE_SLOW_DESCENT] = {.entry = PHASE_ENTRY_NONE, .hold_law = PHASE_LAW_NONE, .hold_target = PHASE_ALT_NONE, .law = PHASE_LAW_DESCENT,
                                 .target = PHASE_ALT_CUTOFF, .end_when = PHASE_COND_ARRIVED, .gate_alt = PHASE_ALT_NONE,
                                 .floor_alt = PHASE_ALT_CUTOFF_FLOOR, .timeout = PHASE_TIMEOUT_NONE,
                                 .next = PHASE_FREE_FALL, .nav_lost = PHASE_NAV_LOST_SAFE_HOLD, .terminal = 0u},
@@ -102,6 +102,15 @@ const char *phase_name(fsw_phase_t p)
     _Static_assert((sizeof(k_names) / sizeof(k_names[0])) == (size_t)PHASE_COUNT, "phase names do not match the enum");
     const uint32_t i = (uint32_t)p;
     return (i < (uint32_t)PHASE_COUNT) ? k_names[i] : "invalid";
+}
+
+const char *fsw_law_name(fsw_law_t law)
+{
+#define FSW_LAW_NAME_(id, name, summary) name,
+    static const char k_names[][16] = {FSW_LAWS(FSW_LAW_NAME_)};
+    _Static_assert((sizeof(k_names) / sizeof(k_names[0])) == (size_t)FSW_LAW_COUNT, "law names do not match the enum");
+    const uint32_t i = (uint32_t)law;
+    return (i < (uint32_t)FSW_LAW_COUNT) ? k_names[i] : "invalid";
 }
 
 int phase_is_terminal(fsw_phase_t p)

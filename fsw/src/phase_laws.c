@@ -37,6 +37,7 @@ static throttle_config_t throttle_cfg(const fsw_config_t *cfg, const fsw_descent
     t.research_period_s = law->research_period_s;
     t.tgo_freeze_s = law->tgo_freeze_s;
     t.tgo_floor_s = law->tgo_floor_s;
+    t.tgo_floor_up_s = law->tgo_floor_s;
     t.arrive_pos_m = law->arrive_pos_m;
     t.arrive_hpos_m = law->arrive_hpos_m;
     t.arrive_vel_mps = law->arrive_vel_mps;
@@ -169,9 +170,16 @@ static bool run_quintic(const fsw_config_t *cfg, fsw_state_t *st, const nav_deri
         plan_bc_t bc;
         throttle_output_t to;
         double vz_mps;
+        const fsw_descent_law_t *law = phase_law_params(cfg, st->phase);
         const double alt_m = fsw_phase_altitude(cfg, target, &vz_mps);
+        /* A fixed target's rate is flown at most at the law's speed limit ("at most" fine_end_vz). */
+        vz_mps = fmax(vz_mps, -law->speed_limit_mps);
         plan_bc_from_nav(st, nav, hmode, alt_m, vz_mps, vend, &bc);
-        const throttle_config_t tc = throttle_cfg(cfg, phase_law_params(cfg, st->phase), mode);
+        throttle_config_t tc = throttle_cfg(cfg, law, mode);
+        if ((mode == THROTTLE_PLAN) && (vend == PLAN_END_FIXED)) {
+            /* the descent: the vertical counts down to the shortest time-to-go the law plans */
+            tc.tgo_floor_up_s = fmin(law->tgo_floor_s, law->tgo_min_s);
+        }
         const vec3_t g_enu = vec3_to_enu(&st->frame.enu, nav->g_mci_mps2);
         ok = throttle_step(&tc, &st->quintic, &bc, est_law_mass(&st->est), g_enu, &to);
         if (ok) {
@@ -258,37 +266,68 @@ static void safe_hold(const fsw_config_t *cfg, const fsw_state_t *st, fsw_comman
     cmd->feasible = false;
 }
 
-bool fsw_run_law(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav, fsw_command_t *cmd)
+/** The descent law of phases 3-5 (descent_law): the quintic plan, or the coast-brake law (whose
+ *  capture is the quintic plan). The law flown in *flown. */
+static bool run_descent(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav, phase_alt_t target,
+                        fsw_command_t *cmd, fsw_law_t *flown)
+{
+    bool ok;
+    if (cfg->descent_law >= 0.5) {
+        ok = run_coast_brake(cfg, st, nav, target, cmd);
+        *flown = st->descent.capture ? FSW_LAW_QUINTIC : FSW_LAW_COAST_BRAKE;
+    } else {
+        ok = run_quintic(cfg, st, nav, THROTTLE_PLAN, DIVERT_TO_SITE, target, PLAN_END_FIXED, cmd);
+        *flown = FSW_LAW_QUINTIC;
+    }
+    return ok;
+}
+
+/** The law of this phase and stage from its descriptor, and its target. */
+static phase_law_t law_of(const fsw_state_t *st, phase_alt_t *target)
 {
     const phase_desc_t *d = phase_desc(st->phase);
-    bool ok = true;
-    st->tgo_s = 0.0;
     phase_law_t law = PHASE_LAW_ENGINE_OFF;
-    phase_alt_t target = PHASE_ALT_NONE;
+    *target = PHASE_ALT_NONE;
     if ((d != NULL) && (st->stage == FSW_STAGE_HOLD) && (d->hold_law != PHASE_LAW_NONE)) {
         law = d->hold_law;
-        target = d->hold_target;
+        *target = d->hold_target;
     } else if (d != NULL) {
         law = d->law;
-        target = d->target;
+        *target = d->target;
     } else {
         /* not a phase: engine off */
     }
+    return law;
+}
+
+bool fsw_run_law(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav, fsw_command_t *cmd)
+{
+    bool ok = true;
+    st->tgo_s = 0.0;
+    phase_alt_t target;
+    const phase_law_t law = law_of(st, &target);
+    fsw_law_t flown = st->law; /* no navigation: the held command's law */
     if (law == PHASE_LAW_SAFE_HOLD) {
         safe_hold(cfg, st, cmd);
+        flown = FSW_LAW_SAFE_HOLD;
     } else if (law == PHASE_LAW_ENGINE_OFF) {
         engine_off((nav != NULL) ? nav->up_mci : cmd->dir_mci, cmd);
+        flown = FSW_LAW_ENGINE_OFF;
     } else if (nav == NULL) {
         ok = true; /* no navigation: the last command is held */
     } else if (law == PHASE_LAW_MAIN_BRAKING) {
         ok = run_braking(cfg, st, nav, cmd);
+        flown = FSW_LAW_TABLE;
     } else if (law == PHASE_LAW_FAST_ADJUSTMENT) {
         ok = run_fast(cfg, st, nav, cmd);
-    } else if (law == PHASE_LAW_COAST_BRAKE) {
-        ok = run_coast_brake(cfg, st, nav, target, cmd);
+        flown = st->fast_fallback ? FSW_LAW_QUINTIC : FSW_LAW_FAST_ADJUSTMENT;
+    } else if (law == PHASE_LAW_DESCENT) {
+        ok = run_descent(cfg, st, nav, target, cmd, &flown);
     } else {
         ok = run_quintic(cfg, st, nav, THROTTLE_HOLD, DIVERT_TO_SITE, target, PLAN_END_FIXED, cmd);
         st->plan_arrived = false;
+        flown = FSW_LAW_HOLD;
     }
+    st->law = flown;
     return ok;
 }

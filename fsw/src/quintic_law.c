@@ -90,9 +90,27 @@ static bool evaluate(const tgo_limits_t *lim, const plan_bc_t *bc, double mass_k
 {
     bool ok = plan_solve(bc, T_s, plan);
     if (ok) {
-        plan->violation = plan_violation(lim, plan, mass_kg, g_enu_mps2, bc->axis[PLAN_AXIS_UP].v0);
+        /* the target rate itself is inside the speed limit (a fly-through target at the limit) */
+        const quintic_bc_t *up = &bc->axis[PLAN_AXIS_UP];
+        plan->violation = plan_violation(lim, plan, mass_kg, g_enu_mps2, fmax(fabs(up->v0), fabs(up->vf)));
     }
     return ok;
+}
+
+bool throttle_fly_through(const throttle_config_t *cfg, const plan_bc_t *bc)
+{
+    return (bc->end[PLAN_AXIS_UP] == PLAN_END_FIXED) && (fabs(bc->axis[PLAN_AXIS_UP].vf) > cfg->arrive_vel_mps);
+}
+
+/** The boundary conditions the counting plan flies: below the floor a fly-through target's
+ *  vertical position is released (the rate is held at vf until the phase's altitude gate). */
+static plan_bc_t counting_bc(const throttle_config_t *cfg, const throttle_state_t *st, const plan_bc_t *bc)
+{
+    plan_bc_t b = *bc;
+    if ((st->tgo_s < cfg->tgo_floor_up_s) && throttle_fly_through(cfg, bc)) {
+        b.end[PLAN_AXIS_UP] = PLAN_END_FREE_POS;
+    }
+    return b;
 }
 
 bool throttle_select_tgo(const tgo_limits_t *lim, const plan_bc_t *bc, double mass_kg, vec3_t g_enu_mps2,
@@ -173,7 +191,8 @@ bool throttle_step(const throttle_config_t *cfg, throttle_state_t *st, const pla
         bool search = !st->active;
         if (!search) {
             /* Count down (held at the floor); the plan is re-solved from the current state. */
-            ok = evaluate(&cfg->lim, bc, mass_kg, g_enu_mps2, fmax(st->tgo_s, cfg->tgo_floor_s), &plan);
+            const plan_bc_t cb = counting_bc(cfg, st, bc);
+            ok = evaluate(&cfg->lim, &cb, mass_kg, g_enu_mps2, fmax(st->tgo_s, cfg->tgo_floor_s), &plan);
             if (ok && (st->since_search_s >= cfg->research_period_s) && (st->tgo_s > cfg->tgo_freeze_s)) {
                 /* Periodic check: a plan that still meets the hard limits is kept (no receding). */
                 st->since_search_s = 0.0;
@@ -192,8 +211,13 @@ bool throttle_step(const throttle_config_t *cfg, throttle_state_t *st, const pla
         }
     }
     if (ok) {
-        const vec3_t a = vec3_make(quintic_acc(&plan.axis[0], 0.0), quintic_acc(&plan.axis[1], 0.0),
-                                   quintic_acc(&plan.axis[2], 0.0));
+        vec3_t a = vec3_make(quintic_acc(&plan.axis[0], 0.0), quintic_acc(&plan.axis[1], 0.0),
+                             quintic_acc(&plan.axis[2], 0.0));
+        if ((cfg->mode == THROTTLE_PLAN) && (st->tgo_s < cfg->tgo_floor_s)) {
+            /* below the floor the vertical axis counts on to its own floor */
+            const plan_bc_t cb = counting_bc(cfg, st, bc);
+            a.z = plan_initial_accel(&cb.axis[PLAN_AXIS_UP], cb.end[PLAN_AXIS_UP], fmax(st->tgo_s, cfg->tgo_floor_up_s));
+        }
         ok = vec3_is_finite(a);
         if (ok) {
             out->acc_cmd_mps2 = a;

@@ -52,6 +52,7 @@ static inline throttle_config_t tcfg(throttle_mode_t mode)
     c.research_period_s = 1e9;
     c.tgo_freeze_s = 3.0;
     c.tgo_floor_s = 5.0;
+    c.tgo_floor_up_s = 5.0;
     c.arrive_pos_m = 0.3;
     c.arrive_hpos_m = 0.3;
     c.arrive_vel_mps = 0.05;

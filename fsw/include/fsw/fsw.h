@@ -134,6 +134,9 @@ typedef struct {
     double descent_speed_gain_ps;    /**< [1/s] gain of the descent-rate hold at a law's speed limit */
     double descent_height_filter_s;  /**< [s] time constant of the velocity-aided height filter */
     double descent_divert_excess;    /**< [-] divert demand / availability above which the quintic law flies */
+    double descent_law;              /**< [-] the law of phases 3-5: < 0.5 the quintic law (quintic_law.h, default),
+                                          >= 0.5 the coast-brake law (coast_brake.h) */
+    double reserved_params[3];       /**< [-] ids 105-107: placeholders for rows other branches add (no effect) */
     estimators_config_t estimators;  /**< mass, thrust-acceleration scale, terrain (estimators.h) */
     /* Phase 6 */
     double freefall_timeout_s; /**< [s] free fall longer than this counts as touchdown (no contact signal) */
@@ -204,6 +207,7 @@ typedef struct {
     double accel_scale;    /**< [-] achieved / predicted thrust acceleration (the laws use mass_est / this) */
     double tgo_s;          /**< [s] time-to-go of the active plan (0 if none) */
     double pitch_deg;      /**< [deg] thrust angle above local horizontal */
+    fsw_law_t law;         /**< the law that flew this step (phase.h FSW_LAWS; fallbacks included) */
     vec3_t target_mci_m;   /**< [m] current target surface point, MCI (0 if none) */
     uint32_t nav_rejects;  /**< [-] count of rejected nav inputs */
     uint32_t site_rejects; /**< [-] count of rejected sites */
@@ -255,6 +259,7 @@ typedef struct {
     imaging_state_t imaging;   /**< requests and sites */
     double tgo_s;
     double pitch_deg;
+    fsw_law_t law;             /**< the law that flew the last step */
     nav_filter_state_t nav;    /**< the navigation filter */
 } fsw_state_t;
 

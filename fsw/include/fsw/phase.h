@@ -68,11 +68,36 @@ typedef enum {
     PHASE_LAW_NONE = 0,        /**< no hold stage */
     PHASE_LAW_MAIN_BRAKING,    /**< main_braking.h */
     PHASE_LAW_FAST_ADJUSTMENT, /**< fast_adjustment.h, the quintic velocity targeting as its fallback */
-    PHASE_LAW_COAST_BRAKE,     /**< coast_brake.h, to the descriptor's target above the target point */
+    PHASE_LAW_DESCENT,         /**< the descent law of the configuration (descent_law): the quintic law
+                                *   (quintic_law.h, PLAN mode, default) or the coast-brake law
+                                *   (coast_brake.h), to the descriptor's target above the target point */
     PHASE_LAW_QUINTIC_HOLD,    /**< quintic_law.h in HOLD mode: station keeping at the target */
     PHASE_LAW_ENGINE_OFF,      /**< engine off, axis vertical */
     PHASE_LAW_SAFE_HOLD        /**< thrust at the estimated weight along the last known up */
 } phase_law_t;
+
+/**
+ * The law that flies a step, as the output and housekeeping report it: FSW_LAWS(X) expands
+ * X(enumerator, "report_name", "summary") for each, in order (the value is its position). The
+ * plant's monitor and the Python tools parse these X(...) lines (report.json phases[].law). The
+ * law flown is what runs, fallbacks included: the fast-adjustment law's velocity targeting and the
+ * coast-brake law's capture are "quintic".
+ */
+#define FSW_LAWS(X) \
+    X(FSW_LAW_NONE,            "none",            "no law has run yet") \
+    X(FSW_LAW_TABLE,           "table",           "main braking: the thrust-angle table and its altitude/rate loop") \
+    X(FSW_LAW_FAST_ADJUSTMENT, "fast_adjustment", "the nulling-rotation law of fast adjustment") \
+    X(FSW_LAW_QUINTIC,         "quintic",         "the quintic throttle law, re-solved each step") \
+    X(FSW_LAW_COAST_BRAKE,     "coast_brake",     "coast at minimum thrust, then a constant-deceleration burn") \
+    X(FSW_LAW_HOLD,            "hold",            "the quintic station keeping (the hover)") \
+    X(FSW_LAW_ENGINE_OFF,      "engine_off",      "engine off, axis vertical") \
+    X(FSW_LAW_SAFE_HOLD,       "safe_hold",       "thrust at the estimated weight along the last known up")
+
+#define FSW_LAW_ENUMERATOR_(id, name, summary) id,
+typedef enum {
+    FSW_LAWS(FSW_LAW_ENUMERATOR_)
+    FSW_LAW_COUNT
+} fsw_law_t;
 
 /** Altitudes of the configuration a descriptor refers to (fsw.c phase_altitude). */
 typedef enum {
@@ -132,6 +157,8 @@ fsw_phase_t phase_next(fsw_phase_t current, uint32_t conditions, int in_hold, fs
 int phase_hold_over(fsw_phase_t p, uint32_t conditions);
 /** Short snake_case name of a phase, as used in reports ("main_braking", ...). */
 const char *phase_name(fsw_phase_t p);
+/** Short snake_case name of a law flown, as used in reports ("quintic", ...; "invalid" if not a law). */
+const char *fsw_law_name(fsw_law_t law);
 /** 1 for terminal states (touchdown, safe hold), else 0. */
 int phase_is_terminal(fsw_phase_t p);
 

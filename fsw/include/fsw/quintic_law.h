@@ -16,11 +16,12 @@
  * a closed-loop law like Apollo's E-guidance (12 D / T^2 - 6 E / T + af, the quartic case), with
  * softer gains. With the position free (velocity nulling) the plan is the quartic with
  * a_cmd = (3 (vf - v0) / T - af) / 2. As T counts down the gains grow as 1/T^2; below
- * tgo_floor_s T is held there (a fixed-horizon approach, damping 0.77).
+ * tgo_floor_s T is held there (a fixed-horizon approach, damping 0.77); a fly-through target
+ * (vf != 0) releases its vertical position there and holds the rate (throttle_fly_through).
  *
  * Time-to-go: the shortest T in [tgo_min, tgo_max] whose plan keeps the thrust within the engine
  * limits (with margins) and the vertical rate within the speed limit (if the vehicle starts
- * faster, its initial rate is the limit). Found by a geometric scan and a bisection, fixed loop
+ * faster, or the target rate is faster, that rate is the limit). Found by a geometric scan and a bisection, fixed loop
  * counts. It is searched on entry and on a new target; then T counts down. Every
  * research_period_s while T is above tgo_freeze_s the running plan is checked: if it now breaks a
  * hard limit (engine, tilt, speed) T is searched again; if not it is kept, so the plan does not
@@ -82,6 +83,8 @@ typedef struct {
     double research_period_s;  /**< [s] time between T searches */
     double tgo_freeze_s;       /**< [s] no search below this T */
     double tgo_floor_s;        /**< [s] T is not counted below this */
+    double tgo_floor_up_s;     /**< [s] ... on the vertical axis (the throttle needs no slew: it may be
+                                *   shorter than tgo_floor_s, which the tilt's slew rate sets) */
     double arrive_pos_m;       /**< [m] position error of arrival (vertical axis, if fixed) */
     double arrive_hpos_m;      /**< [m] position error of arrival (horizontal axes, if fixed) */
     double arrive_vel_mps;     /**< [m/s] rate error of arrival (every axis) */
@@ -119,6 +122,10 @@ bool throttle_select_tgo(const tgo_limits_t *lim, const plan_bc_t *bc, double ma
                          plan_t *best);
 
 void throttle_reset(throttle_state_t *st);
+/** A fixed vertical end with a rate (|vf| > arrive_vel_mps) is flown through: once T counts below
+ *  tgo_floor_s the vertical position is released and the rate held at vf (a held floor would
+ *  otherwise settle 0.4 |vf| T above the target, never crossing it). */
+bool throttle_fly_through(const throttle_config_t *cfg, const plan_bc_t *bc);
 /** Every position and rate error of bc inside the arrival tolerances of cfg (free-position axes: rate only). */
 bool throttle_at_target(const throttle_config_t *cfg, const plan_bc_t *bc);
 /**
