@@ -253,6 +253,7 @@ static void publish_hk(app_t *a, const app_sensors_t *s, uint32_t app_faults)
     h.speed_mps = o->speed_mps;
     h.mass_est_kg = o->mass_est_kg;
     h.tgo_s = o->tgo_s;
+    h.law = (int8_t)o->law;
     h.target_mci_m[0] = o->target_mci_m.x;
     h.target_mci_m[1] = o->target_mci_m.y;
     h.target_mci_m[2] = o->target_mci_m.z;

@@ -44,10 +44,16 @@ std::vector<FswParam> mission_params(const sil::Scenario& sc, const std::vector<
     uint16_t id = 0;
     if (!fsw_param_find(name.c_str(), &id))
       throw std::runtime_error("--fsw-set: no fsw parameter '" + name + "' (list them with --fsw-keys)");
+    // Named values of a switch parameter (param_table.h id 108): descent_law=quintic|coast_brake.
+    static const struct { const char* param; const char* value; const char* number; } kNamed[] = {
+        {"descent_law", "quintic", "0"}, {"descent_law", "coast_brake", "1"}};
+    std::string num = val;
+    for (const auto& n : kNamed)
+      if (name == n.param && val == n.value) num = n.number;
     char* end = nullptr;
     errno = 0;
-    const double v = std::strtod(val.c_str(), &end);
-    if (errno != 0 || end == val.c_str() || *end != '\0' || !std::isfinite(v))
+    const double v = std::strtod(num.c_str(), &end);
+    if (errno != 0 || end == num.c_str() || *end != '\0' || !std::isfinite(v))
       throw std::runtime_error("--fsw-set: '" + val + "' is not a finite number (for " + name + ")");
     const fsw_param_info_t* info = fsw_param_info(id);
     if (v < info->min || v > info->max) {
@@ -388,6 +394,7 @@ std::string fly(const sil::Scenario& sc, sil::Plant& plant, sil::LandingMonitor&
       hazard.on_request(out.request, in.t_s, plant, &mon);
     }
     mon.observe(out.phase, plant.state(), plant.terrain());
+    mon.note_law(out.law >= 0 ? fsw_law_name(static_cast<fsw_law_t>(out.law)) : "", out.cmd.engine_on, out.cmd.thrust_N);
     nav_acc.observe(in.t_s, out.phase, out.nav, plant);
     printer.step(in.t_s, out.phase, plant);
     if (k % kTrajectoryEvery == 0) traj.row(in.t_s, out.phase, plant, out.pitch_deg, out.tgo_s, out.faults);

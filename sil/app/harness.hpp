@@ -161,6 +161,7 @@ struct StepOutput {
   sil::EngineCommand cmd;
   int phase = 0;
   double pitch_deg = 0, tgo_s = 0;  ///< for the trajectory (NaN when not known)
+  int law = -1;  ///< the law flying (fsw_law_t; -1 when not known: LCM without this step's FSW_HK)
   uint32_t faults = 0;
   ImageRequest request;
   sil::NavReport nav;  ///< the flight software's navigation estimate (in process: its output; LCM: FSW_HK)

@@ -56,6 +56,7 @@ bool InProcessFsw::step(const harness::StepInput& s, harness::StepOutput* o, std
   o->pitch_deg = out_.pitch_deg;
   o->nav = harness::nav_report_of(out_);
   o->tgo_s = out_.tgo_s;
+  o->law = static_cast<int>(out_.law);
   o->faults = out_.faults;
   o->request.request_id = out_.image_request_id;
   o->request.kind = out_.image_kind;

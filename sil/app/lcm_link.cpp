@@ -234,6 +234,7 @@ void LcmFsw::to_output(const lander::command_t& c, long k, StepOutput* o) {
   const bool hk_now = in.have_hk && in.hk.step == k;
   o->pitch_deg = hk_now ? in.hk.pitch_deg : NAN;
   o->tgo_s = hk_now ? in.hk.tgo_s : NAN;
+  o->law = hk_now ? in.hk.law : -1;
   o->faults = hk_now ? static_cast<uint32_t>(in.hk.faults) : 0u;
   if (hk_now) {  // the estimate for the report: the same numbers as fsw_output_t in process
     const lander::housekeeping_t& h = in.hk;

@@ -91,6 +91,35 @@ void LandingMonitor::observe(int phase, const PlantState& x, const Terrain& terr
   phases_.push_back(r);
 }
 
+std::string PhaseRecord::law() const {
+  std::string best;
+  long n = 0;
+  for (const auto& l : law_steps)
+    if (l.second > n) {
+      best = l.first;
+      n = l.second;
+    }
+  return best;
+}
+
+void LandingMonitor::note_law(const std::string& law, bool engine_on, double thrust_N) {
+  if (phases_.empty() || phases_.back().closed) return;
+  PhaseRecord& r = phases_.back();
+  if (engine_on && std::isfinite(thrust_N)) {
+    r.thrust_min_N = r.thrust_steps ? std::min(r.thrust_min_N, thrust_N) : thrust_N;
+    r.thrust_max_N = r.thrust_steps ? std::max(r.thrust_max_N, thrust_N) : thrust_N;
+    ++r.thrust_steps;
+  }
+  if (law.empty()) return;
+  auto& tally = r.law_steps;
+  for (auto& l : tally)
+    if (l.first == law) {
+      ++l.second;
+      return;
+    }
+  tally.emplace_back(law, 1L);
+}
+
 void LandingMonitor::close_phase(const PlantState& x, const Terrain& terrain) {
   if (phases_.empty() || phases_.back().closed) return;
   PhaseRecord& r = phases_.back();
@@ -191,13 +220,13 @@ bool LandingMonitor::all_gates_pass() const {
 std::string LandingMonitor::phase_table() const {
   std::ostringstream o;
   char line[256];
-  std::snprintf(line, sizeof line, "%-17s %8s %8s %8s %9s %9s %9s %9s\n", "phase", "start_s", "dur_s", "fuel_kg",
-                "end_alt_m", "end_v", "end_vh", "end_vz");
+  std::snprintf(line, sizeof line, "%-17s %8s %8s %8s %9s %9s %9s %9s  %s\n", "phase", "start_s", "dur_s", "fuel_kg",
+                "end_alt_m", "end_v", "end_vh", "end_vz", "law");
   o << line;
   for (const auto& r : phases_) {
-    std::snprintf(line, sizeof line, "%-17s %8.2f %8.2f %8.2f %9.2f %9.3f %9.3f %9.3f\n", r.name.c_str(), r.t_start_s,
+    std::snprintf(line, sizeof line, "%-17s %8.2f %8.2f %8.2f %9.2f %9.3f %9.3f %9.3f  %s\n", r.name.c_str(), r.t_start_s,
                   r.t_end_s - r.t_start_s, r.fuel_kg, r.end_altitude_m, r.end_speed_mps, r.end_horizontal_speed_mps,
-                  r.end_vertical_speed_mps);
+                  r.end_vertical_speed_mps, r.law().empty() ? "-" : r.law().c_str());
     o << line;
   }
   std::snprintf(line, sizeof line, "total fuel %.2f kg, duration %.2f s, final mass %.2f kg\n",
@@ -278,7 +307,10 @@ std::string LandingMonitor::to_json() const {
       << num(r.t_end_s) << ", \"fuel_kg\": " << num(r.fuel_kg) << ", \"end_altitude_m\": " << num(r.end_altitude_m)
       << ", \"end_speed_mps\": " << num(r.end_speed_mps) << ", \"end_horizontal_speed_mps\": "
       << num(r.end_horizontal_speed_mps) << ", \"end_vertical_speed_mps\": " << num(r.end_vertical_speed_mps)
-      << ", \"end_tilt_deg\": " << num(r.end_tilt_deg) << "}" << (i + 1 < phases_.size() ? "," : "") << "\n";
+      << ", \"end_tilt_deg\": " << num(r.end_tilt_deg) << ", \"law\": " << quote(r.law().empty() ? "unknown" : r.law())
+      << ", \"thrust_min_N\": " << (r.thrust_steps ? num(r.thrust_min_N) : "null")
+      << ", \"thrust_max_N\": " << (r.thrust_steps ? num(r.thrust_max_N) : "null") << "}"
+      << (i + 1 < phases_.size() ? "," : "") << "\n";
   }
   o << "  ],\n";
   o << "  \"gates\": [\n";

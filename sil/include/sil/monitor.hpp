@@ -25,6 +25,11 @@ struct PhaseRecord {
   double end_tilt_deg = 0;      ///< [deg] body axis from local up at the end
   bool end_engine_on = false;
   bool closed = false;
+  std::vector<std::pair<std::string, long>> law_steps;  ///< steps flown by each law (the flight software's names)
+  double thrust_min_N = 0, thrust_max_N = 0;  ///< [N] commanded thrust range while the engine was on
+  long thrust_steps = 0;                      ///< steps with the engine commanded on
+  /// The law that flew most of the phase's steps ("" when none was reported).
+  std::string law() const;
 };
 
 struct Gate {
@@ -49,6 +54,9 @@ class LandingMonitor {
   static std::vector<std::string> gated_phase_names();
   /// Call once per step with the phase the fsw reported for the state x (before integrating).
   void observe(int phase, const PlantState& x, const Terrain& terrain);
+  /// This step's law (fsw_law_name(), from fsw_output_t or FSW_HK; "" when not known) and engine
+  /// command, tallied in the open phase (the law that flew most steps; the commanded thrust range).
+  void note_law(const std::string& law, bool engine_on, double thrust_N);
   /// The site the hazard avoidance chose (surface point, MCI), for the distance at touchdown; the
   /// last one set counts (the fine site after the coarse one).
   void set_site(const Vec3& site_mci_m) { site_ = site_mci_m; have_site_ = true; }
