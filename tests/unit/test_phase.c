@@ -124,16 +124,30 @@ static void test_safe_hold_resumes(void **s)
     assert_int_equal(next(PHASE_SLOW_DESCENT, PHASE_COND_NAV_GOOD), PHASE_SLOW_DESCENT);
 }
 
+/* The laws flown have the report names of FSW_LAWS, in order; anything else is "invalid". */
+static void test_law_names(void **s)
+{
+    (void)s;
+    assert_string_equal(fsw_law_name(FSW_LAW_TABLE), "table");
+    assert_string_equal(fsw_law_name(FSW_LAW_FAST_ADJUSTMENT), "fast_adjustment");
+    assert_string_equal(fsw_law_name(FSW_LAW_QUINTIC), "quintic");
+    assert_string_equal(fsw_law_name(FSW_LAW_COAST_BRAKE), "coast_brake");
+    assert_string_equal(fsw_law_name(FSW_LAW_HOLD), "hold");
+    assert_string_equal(fsw_law_name(FSW_LAW_SAFE_HOLD), "safe_hold");
+    assert_string_equal(fsw_law_name(FSW_LAW_COUNT), "invalid");
+    assert_string_equal(fsw_law_name((fsw_law_t)-1), "invalid");
+}
+
 /* Every phase has a descriptor, with the law the architecture names. */
 static void test_descriptors(void **s)
 {
     (void)s;
     assert_int_equal(phase_desc(PHASE_MAIN_BRAKING)->law, PHASE_LAW_MAIN_BRAKING);
     assert_int_equal(phase_desc(PHASE_FAST_ADJUSTMENT)->law, PHASE_LAW_FAST_ADJUSTMENT);
-    assert_int_equal(phase_desc(PHASE_COARSE_AVOIDANCE)->law, PHASE_LAW_COAST_BRAKE);
+    assert_int_equal(phase_desc(PHASE_COARSE_AVOIDANCE)->law, PHASE_LAW_DESCENT);
     assert_int_equal(phase_desc(PHASE_FINE_AVOIDANCE)->hold_law, PHASE_LAW_QUINTIC_HOLD);
-    assert_int_equal(phase_desc(PHASE_FINE_AVOIDANCE)->law, PHASE_LAW_COAST_BRAKE);
-    assert_int_equal(phase_desc(PHASE_SLOW_DESCENT)->law, PHASE_LAW_COAST_BRAKE);
+    assert_int_equal(phase_desc(PHASE_FINE_AVOIDANCE)->law, PHASE_LAW_DESCENT);
+    assert_int_equal(phase_desc(PHASE_SLOW_DESCENT)->law, PHASE_LAW_DESCENT);
     assert_int_equal(phase_desc(PHASE_FREE_FALL)->law, PHASE_LAW_ENGINE_OFF);
     assert_int_equal(phase_desc(PHASE_TOUCHDOWN)->law, PHASE_LAW_ENGINE_OFF);
     assert_int_equal(phase_desc(PHASE_SAFE_HOLD)->law, PHASE_LAW_SAFE_HOLD);
@@ -169,7 +183,7 @@ int main(void)
         cmocka_unit_test(test_safety_nets),            cmocka_unit_test(test_hold_stage),
         cmocka_unit_test(test_contact_in_every_phase), cmocka_unit_test(test_nav_lost_reactions),
         cmocka_unit_test(test_safe_hold_resumes),      cmocka_unit_test(test_descriptors),
-        cmocka_unit_test(test_names_and_terminal),
+        cmocka_unit_test(test_names_and_terminal),     cmocka_unit_test(test_law_names),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

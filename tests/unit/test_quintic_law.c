@@ -250,6 +250,43 @@ static void test_nonfinite_state_rejected(void **s)
     assert_near(out.tgo_s, 77.0, 0.0);
 }
 
+/* A fly-through target (30 m at -3 m/s, the speed limit): the plan crosses 30 m at the target rate,
+ * its position released below the vertical floor (a held floor would settle 0.4 |vf| T above it). */
+static void test_fly_through_crosses_at_rate(void **s)
+{
+    (void)s;
+    throttle_config_t c = tcfg(THROTTLE_PLAN);
+    c.tgo_floor_up_s = 3.0;
+    throttle_state_t st;
+    throttle_reset(&st);
+    double h = 100.0;
+    double vz = 0.0;
+    double az = 0.0;
+    double t = 0.0;
+    double tgo0 = 0.0;
+    while ((h > 30.0) && (t < 300.0)) {
+        const plan_bc_t bc = rest_bc(h, vz, az, 30.0, -3.0, 0.0);
+        assert_true(throttle_fly_through(&c, &bc));
+        throttle_output_t out;
+        assert_true(throttle_step(&c, &st, &bc, 1300.0, G, &out));
+        if (t == 0.0) {
+            tgo0 = out.tgo_s;
+        }
+        az = out.acc_cmd_mps2.z;
+        h += (vz * c.dt_s) + (0.5 * az * c.dt_s * c.dt_s);
+        vz += az * c.dt_s;
+        t += c.dt_s;
+        assert_true(vz < 0.5); /* no climb */
+        assert_true(fabs(vz) < c.lim.speed_limit_mps + 0.2);
+    }
+    assert_true(h <= 30.0);
+    assert_true(t < tgo0 + 3.0);
+    assert_near(vz, -3.0, 0.2);
+    /* a rest target is not flown through */
+    const plan_bc_t rest = rest_bc(100.0, 0.0, 0.0, 30.0, 0.0, 0.0);
+    assert_false(throttle_fly_through(&c, &rest));
+}
+
 static void test_closed_loop_1d(void **s)
 {
     (void)s;
@@ -298,7 +335,7 @@ int main(void)
         cmocka_unit_test(test_arrived_at_target),
         cmocka_unit_test(test_reset_clears_active),
         cmocka_unit_test(test_nonfinite_state_rejected),
-        cmocka_unit_test(test_closed_loop_1d),
+        cmocka_unit_test(test_fly_through_crosses_at_rate), cmocka_unit_test(test_closed_loop_1d),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
