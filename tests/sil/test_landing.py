@@ -37,12 +37,14 @@ BRIEF_GATES = {
 
 # The measured landing (build/bin/land on branch nav-wiring, issue 12: the flight software navigates
 # with its own filter from the raw sensors; before, at commit 6671d7b, on the plant's truth plus
-# noise: 1161.244 kg / 514.055 s and 1111.984 kg / 496.235 s):
+# noise: 1161.244 kg / 514.055 s and 1111.984 kg / 496.235 s; issue 13 made the quintic law the
+# default descent law of phases 3-5: before, with the coast-brake law, 1161.256 kg / 514.306 s and
+# 1111.942 kg / 496.404 s, which --fsw-set descent_law=coast_brake still flies):
 # fuel [kg] and duration [s]. The landings are deterministic and, by the project's rule, stay
 # bit-identical unless a behaviour change is deliberate and named; so the bounds are tight (0.5 kg,
 # 0.04 %; 0.5 s) and a change of guidance that moves them must update these numbers with its new
 # measurement, instead of passing unnoticed inside a wide band.
-MEASURED = {"sil/scenarios/default.toml": (1161.256, 514.306), "sil/scenarios/west_light.toml": (1111.942, 496.404)}
+MEASURED = {"sil/scenarios/default.toml": (1172.485, 533.027), "sil/scenarios/west_light.toml": (1121.910, 514.775)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 
@@ -119,6 +121,11 @@ def test_report_schema(landing):
     for k in ["t_start_s", "t_end_s", "fuel_kg", "end_altitude_m", "end_speed_mps", "end_horizontal_speed_mps",
               "end_vertical_speed_mps"]:
         assert all(math.isfinite(p[k]) for p in report["phases"])
+    # the law that flew most of each phase's steps (the flight software's FSW_LAWS names)
+    laws = {p["name"]: p["law"] for p in report["phases"]}
+    assert laws["main_braking"] == "table" and laws["fast_adjustment"] == "fast_adjustment"
+    assert [laws[n] for n in ("coarse_avoidance", "fine_avoidance", "slow_descent")] == ["quintic"] * 3
+    assert laws["free_fall"] == "engine_off"
     for k in ["t_s", "vertical_speed_mps", "horizontal_speed_mps", "tilt_deg", "lat_deg", "lon_deg",
               "distance_to_chosen_site_m", "safe", "slope_deg", "roughness_m"]:
         assert k in report["touchdown"]

@@ -33,15 +33,17 @@ def readme_laws(src):
     dt = need(keys, "dt_s", what="land --fsw-keys")[0]
     hover = need(keys, "hover_time_s", what="land --fsw-keys")[0]
     total_steps = report["duration_s"] / dt
-    L = ["| # | phase | law flown | default landing: s / kg |", "|---|---|---|---|"]
+    L = ["| # | phase | law flown | reported law | default landing: s / kg |", "|---|---|---|---|---|"]
     for i, (name, p) in enumerate(ph.items(), 1):
         dur = p["t_end_s"] - p["t_start_s"]
-        L.append(f"| {i} | {name} | {laws['phases'][name]} | {dur:.2f} / {p['fuel_kg']:.2f} |")
+        L.append(f"| {i} | {name} | {laws['phases'][name]} | `{p.get('law', '?')}` | {dur:.2f} / {p['fuel_kg']:.2f} |")
     for name, law in laws["terminal"].items():
-        L.append(f"| - | {name} | {law} | |")
-    L += ["", _wrap(f"The quintic law flies the hover ({hover:g} s of `hover_time_s`, {_thou(hover / dt)} of the "
-                    f"{_thou(total_steps)} steps of the default landing: {100 * hover / report['duration_s']:.1f} %) "
-                    "and the fallbacks; the coast-brake law flies the rest of phases 3-5.")]
+        L.append(f"| - | {name} | {law} | | |")
+    L += ["", _wrap(f"The quintic law flies phases 3-5 by default, and the hover in HOLD mode ({hover:g} s of "
+                    f"`hover_time_s`, {_thou(hover / dt)} of the {_thou(total_steps)} steps of the default landing: "
+                    f"{100 * hover / report['duration_s']:.1f} %); `--fsw-set descent_law=coast_brake` (or "
+                    "`FSW_SET=\"descent_law=coast_brake\"`, the value 1 of parameter 108) selects the coast-brake "
+                    "law instead. The reported law is the one that flew most of the phase's steps.")]
     return f"tools/docs/laws.json and `{cmd}` (report.json), `build/bin/land --fsw-keys`", "\n".join(L)
 
 
@@ -126,7 +128,8 @@ def results_fuel(src):
          f"| main braking + fast adjustment [kg] | {mf:.2f} | {bf:.2f} (those two phases alone, vertical rate at "
          f"2.4 km free) | **{mf / bf:.5f}** | <= 1.005 |",
          f"| whole landing [kg] | {rep['fuel_kg']:.2f} | {lb:.2f} (hover {opt['inputs']['hover_time_s']:g} s, the "
-         f"scripted divert {_en(co)}, {_en(fo)}) | **{rep['fuel_kg'] / lb:.4f}** | <= 1.01 |",
+         f"scripted divert {_en(co)}, {_en(fo)}) | **{rep['fuel_kg'] / lb:.4f}** | <= 1.025 with the quintic descent "
+         f"law (issue 13; issue 5's 1.01 holds for the coast-brake law, below) |",
          f"| whole landing, 30 s hover [kg] | {rep30['fuel_kg']:.2f} | {h30['fuel_kg']:.2f} | "
          f"{rep30['fuel_kg'] / h30['fuel_kg']:.5f} | |"]
     return (f"`{cmd}`, `{cmd30}` (report.json), {orel} (`make optimum`), {PERF} optimum_hover30 "
@@ -167,6 +170,39 @@ def results_phases(src):
                         f"the flown one is {hover:g} s of `hover_time_s` plus the wait for the fine site, inside "
                         "fine avoidance.")]
     return f"`{cmd}` (report.json) and {orel} (`make optimum`)", "\n".join(L)
+
+
+def results_laws(src):
+    """Both descent laws on the default landing: time, fuel and throttle margin of phases 3-5."""
+    keys = src.fsw_keys()
+    f_min = need(keys, "thrust_min_N", what="land --fsw-keys")[0]
+    f_max = need(keys, "thrust_max_N", what="land --fsw-keys")[0]
+    orel, opt = src.optimum()
+    o_fuel = opt["landing"]["fuel_kg"]
+    runs = [("quintic (default)", ()), ("coast_brake", ("descent_law=coast_brake",))]
+    names = [("coarse avoidance", "coarse_avoidance"), ("fine avoidance (with the hover)", "fine_avoidance"),
+             ("slow descent", "slow_descent")]
+    L = ["| law | phase | s | kg | thrust N (min .. max) | throttle margin lo / hi |", "|---|---|---|---|---|---|"]
+    cmds = []
+    for label, sets in runs:
+        cmd, _, rep = src.land(fsw_set=sets)
+        cmds.append(f"`{cmd}`")
+        ph = phase_map(rep)
+        for pl, name in names:
+            p = ph[name]
+            lo, hi = p.get("thrust_min_N"), p.get("thrust_max_N")
+            if lo is None or hi is None:
+                raise DocsError(f"report.json of `{cmd}`: phase {name} has no thrust_min_N/thrust_max_N")
+            L.append(f"| {label} | {pl} (`{p['law']}`) | {p['t_end_s'] - p['t_start_s']:.2f} | {p['fuel_kg']:.2f} | "
+                     f"{lo:.0f} .. {hi:.0f} | {100 * (lo - f_min) / f_max:.1f} % / {100 * (f_max - hi) / f_max:.1f} % |")
+        gates = "every gate met" if rep.get("all_gates_pass") else "a gate missed"
+        L.append(f"| {label} | whole landing ({gates}) | {rep['duration_s']:.2f} | {rep['fuel_kg']:.2f} "
+                 f"(**{rep['fuel_kg'] / o_fuel:.4f}** x the optimum) | | |")
+    L += ["", _wrap(f"Throttle margin: the commanded thrust's distance from the engine's minimum ({f_min:g} N) and "
+                    f"maximum ({f_max:g} N) over the phase, in % of the maximum (the hover's thrust is inside fine "
+                    "avoidance). Required (issue 13): the quintic landing <= 1.025 x the optimum, the coast-brake one "
+                    "<= 1.005 x.")]
+    return " and ".join(cmds) + f" (report.json), `build/bin/land --fsw-keys`, {orel}", "\n".join(L)
 
 
 def results_end_states(src):
@@ -328,6 +364,7 @@ BLOCKS = {
     "results-fuel": ("docs/results.md", results_fuel),
     "results-orbit": ("docs/results.md", results_orbit),
     "results-phases": ("docs/results.md", results_phases),
+    "results-laws": ("docs/results.md", results_laws),
     "results-end-states": ("docs/results.md", results_end_states),
     "results-analysis": ("docs/results.md", results_analysis),
     "montecarlo-final": ("docs/montecarlo.md", montecarlo_final),
