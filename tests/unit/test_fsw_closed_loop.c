@@ -131,12 +131,16 @@ static void check_gates(const gate_t g[PHASE_COUNT], double td_vz, double td_vh,
     assert_true(td_tilt < 2.0);
 }
 
-static void test_landing_on_a_point_mass(void **s)
+/* The landing with a descent law (descent_law) whose output names the law `want` in phases 3-5. */
+static void land_on_a_point_mass(double descent_law, fsw_law_t want)
 {
-    (void)s;
     fsw_config_t cfg;
     fsw_config_default(&cfg);
     cfg.nav_filter_on = 0.0; /* guidance on the model state given in the input, not the filter */
+    cfg.descent_law = descent_law;
+    long descent_steps = 0;
+    long want_steps = 0;
+    long main_table_steps = 0;
     fsw_state_t st;
     assert_int_equal(fsw_init(&cfg, &st), FSW_OK);
     const double rs = TEST_MOON_RADIUS_M + cfg.site_elevation_m; /* flat ground at the site elevation */
@@ -196,6 +200,11 @@ static void test_landing_on_a_point_mass(void **s)
             assert_near(out.thrust_N, 0.0, 0.0);
         }
         assert_near(tu_norm(out.dir_mci), 1.0, 1e-9);
+        if ((out.phase >= PHASE_COARSE_AVOIDANCE) && (out.phase <= PHASE_SLOW_DESCENT)) {
+            descent_steps++;
+            want_steps += (out.law == want) ? 1 : 0;
+        }
+        main_table_steps += ((out.phase == PHASE_MAIN_BRAKING) && (out.law == FSW_LAW_TABLE)) ? 1 : 0;
         if ((int)out.phase != last_phase) {
             if ((last_phase >= 0) && (last_phase < (int)PHASE_COUNT)) {
                 gates[last_phase] = gate_at(&x, rs, last_dir, last_target);
@@ -233,12 +242,30 @@ static void test_landing_on_a_point_mass(void **s)
     assert_int_equal(out.faults_latched & ~(uint32_t)FSW_FAULT_ALT_INVALID, 0u); /* altimeter off above 20 km */
     check_gates(gates, td_vz, td_vh, td_tilt);
     assert_true(cfg.mass0_kg - x.m < 1400.0);
+    /* the law reported: the descent law everywhere in phases 3-5 but the hover (10 s of ~80 s) */
+    print_message("law %s: %ld of %ld descent steps\n", fsw_law_name(want), want_steps, descent_steps);
+    assert_true(want_steps > (descent_steps * 2) / 3);
+    assert_true(main_table_steps > 20000);
+    assert_int_equal(out.law, FSW_LAW_ENGINE_OFF);
+}
+
+static void test_landing_on_a_point_mass(void **s)
+{
+    (void)s;
+    land_on_a_point_mass(0.0, FSW_LAW_QUINTIC);
+}
+
+static void test_landing_coast_brake(void **s)
+{
+    (void)s;
+    land_on_a_point_mass(1.0, FSW_LAW_COAST_BRAKE);
 }
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_landing_on_a_point_mass),
+        cmocka_unit_test(test_landing_coast_brake),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
