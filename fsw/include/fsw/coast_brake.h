@@ -1,6 +1,7 @@
 /**
  * @file coast_brake.h
- * @brief The coast-brake law: the descent of phases 3-5 (coarse avoidance, the fine avoidance's
+ * @brief The coast-brake law: the descent of phases 3-5 when descent_law = 1 (the default is the
+ *        quintic law) (coarse avoidance, the fine avoidance's
  *        descent to 30 m, slow descent), with the quintic law (quintic_law.h) as its capture.
  */
 #ifndef FSW_COAST_BRAKE_H

@@ -1,8 +1,9 @@
 /**
  * @file quintic_law.h
  * @brief The quintic law: a three-axis quintic plan from the current state to a phase target,
- *        re-solved every step, with the time-to-go chosen under limits. It flies the hover hold
- *        (fine avoidance) and is the fallback of the fast-adjustment and coast-brake laws.
+ *        re-solved every step, with the time-to-go chosen under limits. It flies the descent of
+ *        phases 3-5 by default (descent_law = 0), the hover hold (fine avoidance), and is the fallback
+ *        of the fast-adjustment and coast-brake laws.
  *
  * Axes are east, north, up of a target frame (inertial, since the Moon does not rotate). The
  * vertical channel (up) is the throttle law of the descent; the horizontal channels are set by
