@@ -61,6 +61,7 @@ static void pack_guidance(const fsw_output_t *o, lander_housekeeping_t *h)
     h->nav_rejects = (int32_t)o->nav_rejects;
     h->site_rejects = (int32_t)o->site_rejects;
     h->steps = (int32_t)o->steps;
+    h->law = (int8_t)o->law;
 }
 
 void telemetry_pack_hk(int64_t utime, int64_t seq, int64_t step, double phase_time_s, const fsw_output_t *o,
