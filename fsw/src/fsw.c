@@ -25,6 +25,7 @@ static nav_limits_t nav_limits(const fsw_config_t *cfg)
     l.speed_max_mps = cfg->nav_speed_max_mps;
     l.max_age_s = cfg->nav_timeout_s;
     l.alt_valid_max_m = cfg->alt_valid_max_m;
+    l.omega_moon_radps = cfg->moon_rotation_radps;
     return l;
 }
 
@@ -232,8 +233,10 @@ static void nav_source(const fsw_config_t *cfg, fsw_state_t *st, const fsw_input
     (void)memset(sol, 0, sizeof *sol);
     if (cfg->nav_filter_on >= 0.5) {
         if (time_ok) {
-            nav_filter_step(&cfg->nav_filter, cfg->moon_gm_m3ps2, cfg->moon_radius_m + cfg->site_elevation_m,
-                            &st->nav, &in->raw, &in->uplink, in->t_s, sol);
+            nav_filter_config_t nf = cfg->nav_filter; /* the filter's Moon is the upload's (param 107) */
+            nf.eskf.omega_moon_radps = cfg->moon_rotation_radps;
+            nav_filter_step(&nf, cfg->moon_gm_m3ps2, cfg->moon_radius_m + cfg->site_elevation_m, &st->nav, &in->raw,
+                            &in->uplink, in->t_s, sol);
         }
     } else {
         sol->valid = in->nav_valid;
@@ -263,6 +266,22 @@ static void shift_targets(fsw_state_t *st, const nav_solution_t *sol)
     }
 }
 
+/** The targets held in MCI are points of the ground: they turn with the Moon, omega dt per step
+ *  (the target frame's origin and axes, the fine site, the image anchor the site offsets refer to).
+ *  Held as MCI at the step's time, every law keeps working on MCI vectors of one instant. */
+static void turn_targets(const fsw_config_t *cfg, fsw_state_t *st)
+{
+    const double w = cfg->moon_rotation_radps;
+    if (w != 0.0) {
+        st->frame.origin_mci_m = nav_turn_with_moon(w, cfg->dt_s, st->frame.origin_mci_m);
+        st->frame.enu.east = nav_turn_with_moon(w, cfg->dt_s, st->frame.enu.east);
+        st->frame.enu.north = nav_turn_with_moon(w, cfg->dt_s, st->frame.enu.north);
+        st->frame.enu.up = nav_turn_with_moon(w, cfg->dt_s, st->frame.enu.up);
+        st->imaging.fine_site_mci_m = nav_turn_with_moon(w, cfg->dt_s, st->imaging.fine_site_mci_m);
+        st->imaging.anchor_mci_m = nav_turn_with_moon(w, cfg->dt_s, st->imaging.anchor_mci_m);
+    }
+}
+
 /** This step's navigation state. Returns the fault bits raised. */
 static uint32_t step_navigation(const fsw_config_t *cfg, fsw_state_t *st, const fsw_input_t *in, bool time_ok,
                                 step_nav_t *nav)
@@ -271,6 +290,7 @@ static uint32_t step_navigation(const fsw_config_t *cfg, fsw_state_t *st, const 
     nav_solution_t sol;
     nav_source(cfg, st, in, time_ok, &sol);
     shift_targets(st, &sol);
+    turn_targets(cfg, st);
     const bool nav_ok = time_ok && nav_solution_ok(&nl, in->t_s, sol.t_s, sol.r_mci_m, sol.v_mci_mps, sol.valid);
     const bool alt_ok = nav_altimeter_ok(&nl, sol.agl_m, sol.agl_valid);
     const phase_desc_t *d = phase_desc(st->phase);

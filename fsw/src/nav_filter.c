@@ -16,7 +16,7 @@ void nav_filter_config_default(nav_filter_config_t *cfg)
     const double h = 0.70710678118654752;   /* cos 45 deg = sin 45 deg */
     eskf_config_default(&cfg->eskf);
     /* The plant's sensors (sil/sensor_config.hpp, docs/sensors.md); the harness checks they agree. */
-    cfg->eskf.omega_moon_radps = 0.0; /* the plant's Moon does not rotate yet (issue 12 section 3) */
+    /* omega_moon_radps: eskf_config_default's; fsw_step flies the upload's moon_rotation_radps (param 107) */
     cfg->range_beam_b[0] = vec3_make(0.93969262078590838, 0.0, -0.34202014332566873); /* 70 deg from -z_B to +x_B */
     cfg->range_beam_b[1] = vec3_make(0.0, 0.0, -1.0);                                 /* -z_B */
     cfg->eskf.range_beam_b = cfg->range_beam_b[0];

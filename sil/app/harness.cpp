@@ -36,6 +36,7 @@ std::vector<FswParam> mission_params(const sil::Scenario& sc, const std::vector<
       {param_id("thrust_max_N"), sc.vehicle.thrust_max_N},
       {param_id("braking.thrust_N"), sc.vehicle.thrust_max_N},
       {param_id("slew_rate_dps"), sc.vehicle.slew_rate_dps},
+      {param_id("moon_rotation_radps"), sc.moon.rotation_rate_radps},  // plant and fsw fly one Moon
   };
   for (const std::string& o : overrides) {
     const size_t eq = o.find('=');
@@ -91,6 +92,18 @@ void check_navigation_config(const sil::Scenario& sc, const fsw_config_t& cfg) {
     throw std::runtime_error(std::string("the scenario's ") + (range_ok ? "velocimeter" : "range sensor") +
                              " beams differ from the flight software's (fsw/src/nav_filter.c): its filter would "
                              "model another sensor");
+  // One Moon: the plant turns at the scenario's rate, the flight software guides (nav_derive),
+  // turns its targets and filters (fsw_step hands its eskf this rate) at moon_rotation_radps,
+  // uploaded from the scenario (mission_params); a --fsw-set of another value is refused here.
+  const double w = sc.moon.rotation_rate_radps;
+  if (cfg.moon_rotation_radps != w) {
+    char msg[256];
+    std::snprintf(msg, sizeof msg,
+                  "the scenario's moon.rotation_rate_radps = %.9g rad/s differs from the flight software's "
+                  "moon_rotation_radps = %.9g rad/s: it would guide over another Moon",
+                  w, cfg.moon_rotation_radps);
+    throw std::runtime_error(msg);
+  }
 }
 
 void print_fsw_keys() {
@@ -113,7 +126,7 @@ std::vector<std::string> fsw_phase_names() {
   return std::vector<std::string>(std::begin(names), std::end(names));
 }
 
-void ScriptedHazard::on_request(uint32_t request_id, int kind, const sil::Vec3& centre, double t_s,
+void ScriptedHazard::on_request(uint32_t request_id, int kind, const sil::Vec3& centre_mcmf_m, double t_s,
                                 sil::LandingMonitor* mon) {
   if (request_id == 0 || request_id == seen_id_) return;
   seen_id_ = request_id;
@@ -124,12 +137,13 @@ void ScriptedHazard::on_request(uint32_t request_id, int kind, const sil::Vec3& 
   site_.request_id = request_id;
   site_.east_m = coarse ? c_.coarse_east_m : c_.fine_east_m;
   site_.north_m = coarse ? c_.coarse_north_m : c_.fine_north_m;
-  // Site point: the image centre moved along its local east/north, back on its sphere.
+  // Site point: the image centre moved along its local east/north, back on its sphere (Moon-fixed).
+  const sil::Vec3& centre = centre_mcmf_m;
   const sil::Vec3 up = centre.normalized();
   const sil::Vec3 east = sil::Vec3(0, 0, 1).cross(up).normalized();
   const sil::Vec3 north = up.cross(east);
   const sil::Vec3 site = (centre + site_.east_m * east + site_.north_m * north).normalized() * centre.norm();
-  site_mci_m_ = site;
+  site_mcmf_m_ = site;
   have_site_ = true;
   mon->set_site(site);
 }
@@ -152,7 +166,7 @@ PendingImage capture_for_request(sil::Camera& cam, const sil::Scenario& sc, uint
   p.t_request_s = t_s;
   const bool coarse = kind == FSW_IMAGE_COARSE;
   p.due_s = t_s + (coarse ? sc.hazard.coarse_latency_s : sc.hazard.fine_latency_s);
-  p.map = cam.capture(coarse ? sil::MapKind::Coarse : sil::MapKind::Fine, plant.state().r_mci_m, plant.terrain());
+  p.map = cam.capture(coarse ? sil::MapKind::Coarse : sil::MapKind::Fine, plant.position_mcmf_m(), plant.terrain());
   return p;
 }
 
@@ -172,11 +186,11 @@ void TrajectoryWriter::row(double t, int phase, const sil::Plant& plant, double 
                            uint32_t faults) {
   const auto& x = plant.state();
   const sil::Vec3 up = x.r_mci_m.normalized();
-  const double vz = x.v_mci_mps.dot(up);
+  const sil::Vec3 v = plant.ground_velocity_mci_mps();  // relative to the rotating ground
+  const double vz = v.dot(up);
   char row[256];
   std::snprintf(row, sizeof row, "%.2f,%d,%.3f,%.4f,%.4f,%.4f,%.2f,%.4f,%.3f,%.3f,%u\n", t, phase, plant.altitude_m(),
-                vz, (x.v_mci_mps - vz * up).norm(), x.v_mci_mps.norm(), x.thrust_N, pitch_deg, x.mass_kg, tgo_s,
-                faults);
+                vz, (v - vz * up).norm(), v.norm(), x.thrust_N, pitch_deg, x.mass_kg, tgo_s, faults);
   f_ << row;
 }
 
@@ -272,7 +286,7 @@ void ScriptedSource::on_request(const ImageRequest& r, double t_s, const sil::Pl
   // from the flight software's image centre (its estimate): the site shares the vehicle's position
   // error, as with the camera (harness::capture_for_request).
   (void)r.centre_mci_m;
-  const sil::Vec3& x = plant.state().r_mci_m;
+  const sil::Vec3 x = plant.position_mcmf_m();
   const sil::Vec3 below = x.normalized() * (x.norm() - plant.altitude_m());
   h_.on_request(r.request_id, r.kind, below, t_s, mon);
 }
@@ -350,17 +364,11 @@ sil::NavReport nav_report_of(const fsw_output_t& o) {
   return n;
 }
 
-sil::Scenario sensor_scenario(const sil::Scenario& sc) {
-  sil::Scenario s = sc;
-  s.moon.rotation_rate_radps = 0.0;
-  return s;
-}
-
 std::string fly(const sil::Scenario& sc, sil::Plant& plant, sil::LandingMonitor& mon, FswLink& fsw,
                 HazardSource& hazard, TrajectoryWriter& traj, const LoopOptions& opt, bool* failed) {
   *failed = false;
   FaultySensor sensor(opt.faults);
-  sil::RawSensors raw(sensor_scenario(sc), plant);
+  sil::RawSensors raw(sc, plant);  // the sensors see the Moon the plant flies
   const fsw_uplink_t uplink = uplink_to_c(raw.uplink());
   sil::RawMeasurements meas = raw.initial(plant);
   sil::NavAccuracy nav_acc(fsw_phase_names());
@@ -384,7 +392,7 @@ std::string fly(const sil::Scenario& sc, sil::Plant& plant, sil::LandingMonitor&
       return why;
     }
     if (out.request.request_id != 0) {
-      if (out.request.kind == FSW_IMAGE_COARSE) mon.note_coarse_image_request(out.request.centre_mci_m);
+      if (out.request.kind == FSW_IMAGE_COARSE) mon.note_coarse_image_request(out.request.centre_mci_m, in.t_s);
       hazard.on_request(out.request, in.t_s, plant, &mon);
     }
     mon.observe(out.phase, plant.state(), plant.terrain());

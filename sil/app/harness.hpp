@@ -59,16 +59,16 @@ std::vector<std::string> fsw_phase_names();
 class ScriptedHazard {
  public:
   explicit ScriptedHazard(const sil::ScriptedHazardConfig& c) : c_(c) {}
-  /// A request seen in the fsw output (id, kind, image centre) at time t.
-  void on_request(uint32_t request_id, int kind, const sil::Vec3& centre_mci_m, double t_s, sil::LandingMonitor* mon);
+  /// A request seen in the fsw output (id, kind, image centre: Moon-fixed, MCMF) at time t.
+  void on_request(uint32_t request_id, int kind, const sil::Vec3& centre_mcmf_m, double t_s, sil::LandingMonitor* mon);
   /// The site due at time t, once (valid = false otherwise).
   fsw_site_t poll(double t_s);
   bool have_site() const { return have_site_; }
-  const sil::Vec3& site_mci_m() const { return site_mci_m_; }
+  const sil::Vec3& site_mcmf_m() const { return site_mcmf_m_; }
 
  private:
   bool have_site_ = false;
-  sil::Vec3 site_mci_m_{0, 0, 0};
+  sil::Vec3 site_mcmf_m_{0, 0, 0};  ///< [m] Moon-fixed
   sil::ScriptedHazardConfig c_;
   uint32_t seen_id_ = 0;
   bool pending_ = false;
@@ -87,12 +87,13 @@ struct PendingImage {
   sil::ElevationMap map;
 };
 
-/// The camera's map for a request, taken where the lander truly is; due after the scenario's latency.
+/// The camera's map for a request, taken where the lander truly is (over the Moon-fixed terrain);
+/// due after the scenario's latency.
 PendingImage capture_for_request(sil::Camera& cam, const sil::Scenario& sc, uint32_t request_id, int kind, double t_s,
                                  const sil::Plant& plant);
 
-/// The surface point (MCI, on the true terrain) at offsets east/north [m] from a map's centre
-/// along the map's axes (the site frame's east/north; sil/camera.hpp).
+/// The surface point (Moon-fixed MCMF, on the true terrain) at offsets east/north [m] from a map's
+/// centre along the map's axes (the site frame's east/north; sil/camera.hpp).
 sil::Vec3 site_point_of(const sil::ElevationMap& map, const sil::Terrain& terrain, double east_m, double north_m);
 
 /// build/<dir>/trajectory.csv at 10 Hz (every 5th step).
@@ -152,9 +153,6 @@ struct StepInput {
 fsw_raw_sensors_t raw_to_c(const sil::RawMeasurements& m);
 /// The uplink in the flight software's types (the covariance's diagonal).
 fsw_uplink_t uplink_to_c(const sil::Uplink& u);
-/// The scenario the raw sensors measure in: the Moon's rotation forced to 0, because the plant's
-/// dynamics and terrain do not rotate yet (issue 12 section 3 is open; docs/sensors.md).
-sil::Scenario sensor_scenario(const sil::Scenario& sc);
 
 /// What one step of the flight software gave back.
 struct StepOutput {

@@ -41,7 +41,7 @@ std::vector<std::string> LandingMonitor::gated_phase_names() {
 }
 
 LandingMonitor::LandingMonitor(const Scenario& sc, std::vector<std::string> phase_names)
-    : sc_(sc), phase_names_(std::move(phase_names)) {
+    : sc_(sc), phase_names_(std::move(phase_names)), omega_radps_(sc.moon.rotation_rate_radps) {
   for (const char* need : kGatedPhases) {
     if (std::find(phase_names_.begin(), phase_names_.end(), need) == phase_names_.end())
       throw std::invalid_argument(std::string("landing monitor: the flight software has no phase '") + need +
@@ -60,9 +60,9 @@ LandingMonitor::LandingMonitor(const Scenario& sc, std::vector<std::string> phas
   target_ = frame.up * frame.datum_radius_m;
 }
 
-void LandingMonitor::note_coarse_image_request(const Vec3& centre_mci_m) {
+void LandingMonitor::note_coarse_image_request(const Vec3& centre_mci_m, double t_s) {
   if (have_coarse_centre_) return;
-  coarse_centre_ = centre_mci_m;
+  coarse_centre_ = mcmf_of(omega_radps_, t_s, centre_mci_m);
   have_coarse_centre_ = true;
 }
 
@@ -94,19 +94,21 @@ void LandingMonitor::observe(int phase, const PlantState& x, const Terrain& terr
 void LandingMonitor::close_phase(const PlantState& x, const Terrain& terrain) {
   if (phases_.empty() || phases_.back().closed) return;
   PhaseRecord& r = phases_.back();
+  // Speeds relative to the ground (the rotating surface), heights above the Moon-fixed terrain.
   const Vec3 up = terrain.surface_normal(x.r_mci_m);
-  const double vz = x.v_mci_mps.dot(up);
+  const Vec3 v_ground = velocity_relative_to_surface_mci(omega_radps_, x.r_mci_m, x.v_mci_mps);
+  const double vz = v_ground.dot(up);
   r.t_end_s = x.t_s;
   r.fuel_kg = x.fuel_used_kg - r.fuel_start_kg;
-  r.end_altitude_m = terrain.altitude_m(x.r_mci_m);
-  r.end_speed_mps = x.v_mci_mps.norm();
+  r.end_altitude_m = terrain.altitude_m(mcmf_of(omega_radps_, x.t_s, x.r_mci_m));
+  r.end_speed_mps = v_ground.norm();
   r.end_vertical_speed_mps = vz;
-  r.end_horizontal_speed_mps = (x.v_mci_mps - vz * up).norm();
+  r.end_horizontal_speed_mps = (v_ground - vz * up).norm();
   r.end_tilt_deg = std::atan2(x.axis_mci.cross(up).norm(), x.axis_mci.dot(up)) * kDegPerRad;
   r.end_engine_on = x.engine_on;
   r.closed = true;
-  if (r.name == "fast_adjustment") {  // the aim point: the ground below the truth as it ends
-    aim_ = x.r_mci_m;
+  if (r.name == "fast_adjustment") {  // the aim point: the ground below the truth as it ends (Moon-fixed)
+    aim_ = mcmf_of(omega_radps_, x.t_s, x.r_mci_m);
     aim_t_s_ = x.t_s;
     have_aim_ = true;
   }
@@ -131,13 +133,14 @@ void LandingMonitor::finish(const Plant& plant) {
   final_mass_kg_ = td_.happened ? td_.mass_kg : x.mass_kg;
   duration_s_ = td_.happened ? td_.t_s : x.t_s;
   if (td_.happened && have_site_) {
-    distance_to_chosen_site_m_ = (td_.r_mci_m - site_).norm();
+    // Moon-fixed: the contact point and the site on the ground (MCMF).
+    distance_to_chosen_site_m_ = (td_.r_mcmf_m - site_).norm();
     // Along the surface: both points taken to the site's radius (the terrain lifts the contact
     // above or below the datum sphere the site point lies on).
-    horizontal_distance_to_chosen_site_m_ = (td_.r_mci_m.normalized() - site_.normalized()).norm() * site_.norm();
+    horizontal_distance_to_chosen_site_m_ = (td_.r_mcmf_m.normalized() - site_.normalized()).norm() * site_.norm();
   }
-  if (td_.happened) distance_to_target_m_ = surface_distance_m(td_.r_mci_m, target_);
-  if (td_.happened) judgement_ = plant.terrain().judge(td_.r_mci_m, sc_.safety);
+  if (td_.happened) distance_to_target_m_ = surface_distance_m(td_.r_mcmf_m, target_);
+  if (td_.happened) judgement_ = plant.terrain().judge(td_.r_mcmf_m, sc_.safety);
   check_gates();
 }
 

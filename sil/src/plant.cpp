@@ -11,7 +11,10 @@
 //   re-integrated with a shorter RK4 step found by bisection to get the contact. A step that
 //   starts at or below the terrain is a touchdown at the start of the step. A dip below the
 //   terrain that recovers inside one step is not seen (steps are 0.02 s, the terrain flat).
-// - After touchdown the vehicle is frozen on the ground; step() only advances t.
+// - After touchdown the vehicle stays on its contact point of the (rotating) ground: step()
+//   advances t and, with a rotating Moon, carries r and v with the surface.
+// - The Moon rotates (moon.rotation_rate_radps): the dynamics are inertial (MCI); each terrain
+//   query takes the position to the Moon-fixed frame at its own time (the bisection's too).
 // - Truth dispersions ([dispersion]): the engine delivers thrust_scale x the limited command
 //   (the limits apply to the command), the mass flow is that thrust over the true exhaust
 //   velocity (exhaust_vel_scale x ve), and the thrust leaves the body axis at the fixed
@@ -122,36 +125,45 @@ void store(PlantState& x, const Dyn& d, double t_s) {
   x.t_s = t_s;
 }
 
-/// Touchdown record of the contact state `xc` at `t_s` with body axis `axis`.
-TouchdownState contact(const Terrain& terrain, const Dyn& xc, const Vec3& axis, double t_s) {
-  const Vec3 up = terrain.surface_normal(xc.r);
-  const double v_up_mps = xc.v.dot(up);
+/// [m] height above the terrain of the MCI position r at time t: the terrain is Moon-fixed.
+double altitude_at(const Terrain& terrain, double omega_radps, double t_s, const Vec3& r_mci_m) {
+  return terrain.altitude_m(mcmf_of(omega_radps, t_s, r_mci_m));
+}
+
+/// Touchdown record of the contact state `xc` at `t_s` with body axis `axis`: the speeds relative
+/// to the ground, the contact point and its lat/lon in the Moon-fixed frame.
+TouchdownState contact(const Terrain& terrain, double omega_radps, const Dyn& xc, const Vec3& axis, double t_s) {
+  const Vec3 r_mcmf = mcmf_of(omega_radps, t_s, xc.r);
+  const Vec3 up = terrain.surface_normal(xc.r);  // radial: the same direction in either frame's axes
+  const Vec3 v_ground = velocity_relative_to_surface_mci(omega_radps, xc.r, xc.v);
+  const double v_up_mps = v_ground.dot(up);
   TouchdownState td;
   td.happened = true;
   td.t_s = t_s;
-  td.r_mci_m = xc.r - terrain.altitude_m(xc.r) * up;  // on the terrain, straight below
+  td.r_mcmf_m = r_mcmf - terrain.altitude_m(r_mcmf) * terrain.surface_normal(r_mcmf);  // on the terrain, below
+  td.r_mci_m = mci_of(omega_radps, t_s, td.r_mcmf_m);
   td.v_mci_mps = xc.v;
   td.vertical_speed_mps = -v_up_mps;
-  td.horizontal_speed_mps = (xc.v - v_up_mps * up).norm();
+  td.horizontal_speed_mps = (v_ground - v_up_mps * up).norm();
   td.tilt_deg = angle_between(axis, up) / kDeg;
   td.mass_kg = xc.m;
   double lat = 0.0, lon = 0.0;
-  latlon_from_vector(td.r_mci_m, &lat, &lon);
+  latlon_from_vector(td.r_mcmf_m, &lat, &lon);
   td.lat_deg = lat / kDeg;
   td.lon_deg = lon / kDeg;
   return td;
 }
 
-/// [-] fraction of the step h at which the RK4 solution from x0 (above the terrain) reaches
-/// it, by bisection; `xc` receives the state there (at or just below the terrain).
-double contact_fraction(const Terrain& terrain, const Dyn& x0, const Forcing& f, double h,
-                        Dyn* xc) {
+/// [-] fraction of the step h from t0 at which the RK4 solution from x0 (above the terrain)
+/// reaches it, by bisection; `xc` receives the state there (at or just below the terrain).
+double contact_fraction(const Terrain& terrain, double omega_radps, double t0_s, const Dyn& x0, const Forcing& f,
+                        double h, Dyn* xc) {
   double lo = 0.0, hi = 1.0;
   *xc = rk4(x0, f, h);
   for (int i = 0; i < kBisectIterations; ++i) {
     const double mid = 0.5 * (lo + hi);
     const Dyn xm = rk4(x0, f, mid * h);
-    if (terrain.altitude_m(xm.r) > 0.0) {
+    if (altitude_at(terrain, omega_radps, t0_s + mid * h, xm.r) > 0.0) {
       lo = mid;
     } else {
       hi = mid;
@@ -161,9 +173,17 @@ double contact_fraction(const Terrain& terrain, const Dyn& x0, const Forcing& f,
   return hi;
 }
 
+/// On the ground at t: the vehicle rides the surface point r_mcmf (position and velocity, MCI).
+void ride_surface(PlantState& x, const TouchdownState& td, double omega_radps, double t_s) {
+  x.t_s = t_s;
+  if (omega_radps == 0.0) return;  // the non-rotating Moon: frozen where it landed
+  x.r_mci_m = mci_of(omega_radps, t_s, td.r_mcmf_m);
+  x.v_mci_mps = surface_velocity_mci(omega_radps, x.r_mci_m);
+}
+
 }  // namespace
 
-Plant::Plant(const Scenario& sc) : sc_(sc), terrain_(sc) {
+Plant::Plant(const Scenario& sc) : sc_(sc), terrain_(sc), omega_radps_(sc.moon.rotation_rate_radps) {
   validate_scenario(sc);
   x_ = dispersed_initial_state(sc);
   misalign_azimuth_rad_ = misalignment_azimuth_rad(sc);
@@ -242,8 +262,8 @@ void Plant::step(const EngineCommand& cmd, double dt_s) {
     throw std::invalid_argument("Plant::step: dt_s must be finite and > 0");
   }
   const double t0_s = x_.t_s;
-  if (td_.happened) {  // on the ground: only the clock runs
-    x_.t_s = t0_s + dt_s;
+  if (td_.happened) {  // on the ground: the clock runs, the vehicle turns with the Moon
+    ride_surface(x_, td_, omega_radps_, t0_s + dt_s);
     x_.engine_on = false;
     x_.thrust_N = 0.0;
     return;
@@ -265,16 +285,17 @@ void Plant::step(const EngineCommand& cmd, double dt_s) {
   const Dyn x0{x_.r_mci_m, x_.v_mci_mps, x_.mass_kg};
   double t_contact_s = t0_s;
   Dyn xc = x0;
-  if (terrain_.altitude_m(x0.r) > 0.0) {
+  if (altitude_at(terrain_, omega_radps_, t0_s, x0.r) > 0.0) {
     const Dyn x1 = rk4(x0, f, dt_s);
-    if (terrain_.altitude_m(x1.r) > 0.0) {
+    if (altitude_at(terrain_, omega_radps_, t0_s + dt_s, x1.r) > 0.0) {
       store(x_, x1, t0_s + dt_s);
       return;
     }
-    t_contact_s = t0_s + contact_fraction(terrain_, x0, f, dt_s, &xc) * dt_s;
+    t_contact_s = t0_s + contact_fraction(terrain_, omega_radps_, t0_s, x0, f, dt_s, &xc) * dt_s;
   }
-  td_ = contact(terrain_, xc, x_.axis_mci, t_contact_s);
-  store(x_, Dyn{td_.r_mci_m, Vec3::Zero(), xc.m}, t0_s + dt_s);  // frozen on the ground
+  td_ = contact(terrain_, omega_radps_, xc, x_.axis_mci, t_contact_s);
+  store(x_, Dyn{td_.r_mci_m, Vec3::Zero(), xc.m}, t0_s + dt_s);  // on the ground
+  ride_surface(x_, td_, omega_radps_, t0_s + dt_s);
 }
 
 }  // namespace sil

@@ -34,6 +34,7 @@ static int setup(void **s)
     (void)s;
     fsw_config_default(&g_cfg);
     g_cfg.nav_filter_on = 0.0; /* guidance on the model state given in the input, not the filter */
+    g_cfg.moon_rotation_radps = 0.0; /* the model Moon of the test does not rotate */
     memset(&g_st, 0, sizeof g_st);
     return (fsw_init(&g_cfg, &g_st) == FSW_OK) ? 0 : -1;
 }
@@ -70,6 +71,7 @@ static void test_default_config_validates(void **s)
     fsw_config_t c;
     fsw_config_default(&c);
     c.nav_filter_on = 0.0; /* guidance on the model state given in the input, not the filter */
+    c.moon_rotation_radps = 0.0; /* the model Moon of the test does not rotate */
     assert_int_equal(fsw_config_validate(&c), FSW_OK);
     assert_int_equal(fsw_config_validate(NULL), FSW_ERR_NULL);
 }
@@ -81,6 +83,7 @@ static void test_init_rejects(void **s)
     fsw_state_t st;
     fsw_config_default(&c);
     c.nav_filter_on = 0.0; /* guidance on the model state given in the input, not the filter */
+    c.moon_rotation_radps = 0.0; /* the model Moon of the test does not rotate */
     assert_int_equal(fsw_init(NULL, &st), FSW_ERR_NULL);
     assert_int_equal(fsw_init(&c, NULL), FSW_ERR_NULL);
 
@@ -91,6 +94,8 @@ static void test_init_rejects(void **s)
     fsw_config_default(&c);
 
     c.nav_filter_on = 0.0; /* guidance on the model state given in the input, not the filter */
+
+    c.moon_rotation_radps = 0.0; /* the model Moon of the test does not rotate */
     static btable_t bad;
     bad = btable_default;
     bad.rows[10].pitch_deg = NAN;
@@ -110,6 +115,7 @@ static void test_step_before_init(void **s)
     fsw_state_t st;
     fsw_config_default(&c);
     c.nav_filter_on = 0.0; /* guidance on the model state given in the input, not the filter */
+    c.moon_rotation_radps = 0.0; /* the model Moon of the test does not rotate */
     memset(&st, 0, sizeof st);
     const fsw_input_t in = perilune_input(0.0);
     fsw_output_t out;

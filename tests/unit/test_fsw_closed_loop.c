@@ -137,6 +137,7 @@ static void test_landing_on_a_point_mass(void **s)
     fsw_config_t cfg;
     fsw_config_default(&cfg);
     cfg.nav_filter_on = 0.0; /* guidance on the model state given in the input, not the filter */
+    cfg.moon_rotation_radps = 0.0; /* the model Moon of the test does not rotate */
     fsw_state_t st;
     assert_int_equal(fsw_init(&cfg, &st), FSW_OK);
     const double rs = TEST_MOON_RADIUS_M + cfg.site_elevation_m; /* flat ground at the site elevation */

@@ -26,6 +26,7 @@ static int setup(void **s)
     (void)s;
     fsw_config_default(&g_cfg);
     g_cfg.nav_filter_on = 0.0; /* guidance on the model state given in the input, not the filter */
+    g_cfg.moon_rotation_radps = 0.0; /* the model Moon of the test does not rotate */
     memset(&g_st, 0, sizeof g_st);
     memset(&g_out, 0, sizeof g_out);
     g_t = 0.0;
@@ -586,6 +587,7 @@ static void test_exhausted_mass_estimate_holds_the_command(void **s)
     assert_int_equal(fsw_init(&g_cfg, &g_st), FSW_ERR_CONFIG);
     fsw_config_default(&g_cfg);
     g_cfg.nav_filter_on = 0.0; /* guidance on the model state given in the input, not the filter */
+    g_cfg.moon_rotation_radps = 0.0; /* the model Moon of the test does not rotate */
     assert_int_equal(fsw_init(&g_cfg, &g_st), FSW_OK);
     g_st.est.mass_kg = 0.1;
     fsw_input_t in = at_ll(33.1, SITE_LON, 15000.0, 1692.53, 0.0, DT);
@@ -613,6 +615,7 @@ static void test_unsolvable_hover_plan_holds_the_command(void **s)
     assert_int_equal(fsw_init(&g_cfg, &g_st), FSW_ERR_CONFIG);
     fsw_config_default(&g_cfg);
     g_cfg.nav_filter_on = 0.0; /* guidance on the model state given in the input, not the filter */
+    g_cfg.moon_rotation_radps = 0.0; /* the model Moon of the test does not rotate */
     assert_int_equal(fsw_init(&g_cfg, &g_st), FSW_OK);
     g_cfg.hold_horizon_s = 1e-200;
     to_coarse();

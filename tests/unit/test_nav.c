@@ -15,6 +15,7 @@ static nav_limits_t limits(void)
     l.speed_max_mps = 2500.0;
     l.max_age_s = 1.0;
     l.alt_valid_max_m = 30000.0;
+    l.omega_moon_radps = 0.0;
     return l;
 }
 
@@ -131,6 +132,62 @@ static void test_gravity(void **s)
     assert_vec_near(g, vec3_make(0.0, gm, 0.0), 1e-12);
 }
 
+/* The rotating Moon: the laws get the velocity relative to the ground. A vehicle at rest on the
+ * rotating surface (v = w x r, computed by hand: w R cos(lat) due east) has zero ground speed; a
+ * north-flying one keeps its north and vertical components and gains w R cos(lat) to the west. */
+static void test_derive_ground_relative(void **s)
+{
+    (void)s;
+    nav_limits_t l = limits();
+    const double w = 2.6617e-6;
+    l.omega_moon_radps = w;
+    const double lat = 44.12;
+    const double lon = -19.51;
+    const double rr = TEST_MOON_RADIUS_M + 100.0;
+    const vec3_t up = tu_up_at(lat, lon);
+    const vec3_t north = tu_north_at(lat, lon);
+    const vec3_t east = tu_east_at(lon);
+    const vec3_t r = tu_scale(up, rr);
+    const double ve = w * rr * cos(lat * (TEST_PI / 180.0)); /* 3.319 m/s */
+    assert_near(ve, 3.31926, 1e-5);
+    nav_derived_t d;
+    nav_derive(&l, r, tu_scale(east, ve), 0.0, false, &d);
+    assert_near(d.speed_mps, 0.0, 1e-12);
+    assert_near(d.hspeed_mps, 0.0, 1e-12);
+    assert_near(d.vz_mps, 0.0, 1e-12);
+    assert_vec_near(d.v_inertial_mci_mps, tu_scale(east, ve), 0.0);
+    const vec3_t v = {30.0 * north.x - 2.0 * up.x, 30.0 * north.y - 2.0 * up.y, 30.0 * north.z - 2.0 * up.z};
+    nav_derive(&l, r, v, 0.0, false, &d);
+    assert_near(d.vz_mps, -2.0, 1e-9);
+    assert_near(vec3_dot(d.vh_mci_mps, north), 30.0, 1e-9);
+    assert_near(vec3_dot(d.vh_mci_mps, east), -ve, 1e-9);
+    assert_near(d.hspeed_mps, sqrt((30.0 * 30.0) + (ve * ve)), 1e-9);
+    assert_near(d.speed_mps, sqrt((30.0 * 30.0) + (ve * ve) + 4.0), 1e-9);
+    assert_vec_near(d.v_mci_mps, vec3_sub(v, tu_scale(east, ve)), 1e-12);
+    /* omega 0: the inertial velocity, bit for bit */
+    l.omega_moon_radps = 0.0;
+    nav_derive(&l, r, v, 0.0, false, &d);
+    assert_vec_near(d.v_mci_mps, v, 0.0);
+}
+
+/* A Moon-fixed point turned by omega dt per step for 600 s stays on its latitude and moves east by
+ * omega 600 s (the closed form), and dt = 0 or omega = 0 leaves it unchanged. */
+static void test_turn_with_moon(void **s)
+{
+    (void)s;
+    const double w = 2.6617e-6;
+    const vec3_t p0 = tu_scale(tu_up_at(44.12, -19.51), TEST_MOON_RADIUS_M);
+    vec3_t p = p0;
+    for (int k = 0; k < 30000; k++) {
+        p = nav_turn_with_moon(w, 0.02, p);
+    }
+    const vec3_t want = tu_scale(tu_up_at(44.12, -19.51 + (w * 600.0 / (TEST_PI / 180.0))), TEST_MOON_RADIUS_M);
+    assert_vec_near(p, want, 1e-5); /* 30000 rotations: rounding of 1e-11 relative */
+    assert_near(tu_norm(vec3_sub(p, p0)), w * 600.0 * TEST_MOON_RADIUS_M * cos(44.12 * (TEST_PI / 180.0)), 1e-3); /* 1.99 km */
+    assert_vec_near(nav_turn_with_moon(w, 0.0, p0), p0, 0.0);
+    assert_vec_near(nav_turn_with_moon(0.0, 0.02, p0), p0, 0.0);
+}
+
 /* Dead reckoning: exact for a constant acceleration (no gravity), and a circular orbit flown for
  * 10 s at 50 Hz stays on its circle (the independent reference: the rotation at the orbit rate). */
 static void test_propagate(void **s)
@@ -156,6 +213,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_accepts_good),
+        cmocka_unit_test(test_derive_ground_relative),
+        cmocka_unit_test(test_turn_with_moon),
         cmocka_unit_test(test_rejects_flag),
         cmocka_unit_test(test_rejects_nonfinite),
         cmocka_unit_test(test_rejects_radius),

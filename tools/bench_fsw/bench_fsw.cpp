@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
   }
   sil::Plant plant(sc);
   // the raw sensors exactly as the landing harness makes them (sil/app/harness.cpp)
-  sil::RawSensors raw(harness::sensor_scenario(sc), plant);
+  sil::RawSensors raw(sc, plant);
   const fsw_uplink_t uplink = harness::uplink_to_c(raw.uplink());
   sil::RawMeasurements meas = raw.initial(plant);
   ScriptedSites sites(sc.hazard);

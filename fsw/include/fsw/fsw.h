@@ -91,6 +91,8 @@ typedef struct {
     double moon_gm_m3ps2;      /**< [m^3/s^2] */
     double moon_radius_m;      /**< [m] mean radius */
     double site_elevation_m;   /**< [m] nominal site height above the mean radius (geometric altitude) */
+    double moon_rotation_radps; /**< [rad/s] the Moon's rotation about MCI z: the filter's omega, guidance
+                                     relative to the ground, the held targets turn with the surface */
     /* Vehicle */
     double mass0_kg;           /**< [kg] mass at ignition */
     double exhaust_vel_mps;    /**< [m/s] effective exhaust velocity (mdot = F / ve) */
@@ -141,6 +143,7 @@ typedef struct {
     double nav_filter_on;      /**< [-] >= 0.5: the onboard filter from the raw sensors (flight); else the
                                     solution given in fsw_input_t (guidance tests on a point-mass model) */
     nav_filter_config_t nav_filter; /**< the filter and the sensor geometry (nav_filter.h) */
+    double reserved_params[2];      /**< [-] ids 105-106: placeholders for rows other branches add (no effect) */
 } fsw_config_t;
 
 typedef struct {

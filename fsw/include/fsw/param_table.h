@@ -136,7 +136,10 @@
     X(101, "nav_recover_s", nav_recover_s, (1.0), "s", 0.02, 60.0, "design: navigation valid this long leaves safe hold (hysteresis: as long as it takes to enter it)") \
     X(102, "coarse_floor_margin_m", coarse_floor_margin_m, (20.0), "m", 0.5, 500.0, "design: coarse avoidance safety net: below hover_alt_m - this, go to the hover (nominal arrival: 100 +- 0.5 m)") \
     X(103, "coarse_timeout_s", coarse_timeout_s, (300.0), "s", 10.0, 3000.0, "design: coarse avoidance safety net (nominal 48 s, 6x)") \
-    X(104, "nav_filter_on", nav_filter_on, (1.0), "-", 0.0, 1.0, "design: 1 = navigate with the onboard filter from the raw sensors (issue 12); 0 = the solution in fsw_input_t (guidance tests)")
+    X(104, "nav_filter_on", nav_filter_on, (1.0), "-", 0.0, 1.0, "design: 1 = navigate with the onboard filter from the raw sensors (issue 12); 0 = the solution in fsw_input_t (guidance tests)") \
+    X(105, "reserved_105", reserved_params[0], (0.0), "-", 0.0, 1.0, "placeholder: the id of another branch's row (targeting: target.lat_deg; no effect); replaced when merged") \
+    X(106, "reserved_106", reserved_params[1], (0.0), "-", 0.0, 1.0, "placeholder: the id of another branch's row (targeting: target.lon_deg; no effect); replaced when merged") \
+    X(107, "moon_rotation_radps", moon_rotation_radps, (2.6617e-6), "rad/s", -1e-4, 1e-4, "IAU: sidereal rotation of the Moon, 2 pi / 27.321661 d; the filter's omega and the ground-relative guidance (0: a non-rotating Moon)")
 
 /* clang-format on */
 

@@ -7,6 +7,11 @@
 // above the mean radius), float32, NaN where there is no data. The map is the true terrain at
 // the pixel centres (features smaller than a pixel left out: a pixel averages them away) plus
 // seeded Gaussian noise, isolated no-data pixels and no-data discs ([camera] of the scenario).
+//
+// Frame: the map lives on the rotating body. Every position here is Moon-fixed (MCMF, the
+// terrain's frame, = MCI at t = 0; sil/moon_frame.hpp): the caller gives the lander's MCMF
+// position at the capture (Plant::position_mcmf_m), and `centre_mci_m` / `pixel_mci` keep their
+// names (the map message's field) but are MCMF points. With a non-rotating Moon MCMF = MCI.
 #pragma once
 
 #include <cstdint>
@@ -25,11 +30,11 @@ struct ElevationMap {
   GridSpec grid;              ///< the pixel grid in the site plane
   int centre_row = 0, centre_col = 0;        ///< the pixel below the lander (rows/2, cols/2)
   double centre_east_m = 0, centre_north_m = 0;  ///< [m] its centre in the site plane
-  Vec3 centre_mci_m{0, 0, 0}; ///< [m] that point on the datum sphere, MCI
+  Vec3 centre_mci_m{0, 0, 0}; ///< [m] that point on the datum sphere, Moon-fixed (MCMF; see the file comment)
   double datum_m = 0;         ///< [m] site elevation above the mean radius
   double lander_altitude_m = 0;  ///< [m] true height of the lander above the terrain below it
   uint64_t capture_index = 0; ///< 0 for the camera's first map, then 1, 2, ...
-  /// [m] MCI point `height_m` above the datum at fractional pixel (row, col).
+  /// [m] Moon-fixed (MCMF) point `height_m` above the datum at fractional pixel (row, col).
   Vec3 pixel_mci(const SiteFrame& f, double row, double col, double height_m = 0.0) const;
   /// [m] east / north offsets of pixel (row, col) from the map centre (site-frame axes).
   double east_offset_m(double col) const { return (col - centre_col) * grid.res_m; }
@@ -40,11 +45,11 @@ class Camera {
  public:
   explicit Camera(const Scenario& sc);
   /// The coarse or fine map of the scenario's [camera] section.
-  ElevationMap capture(MapKind kind, const Vec3& lander_r_mci_m, const Terrain& terrain);
+  ElevationMap capture(MapKind kind, const Vec3& lander_r_mcmf_m, const Terrain& terrain);
   /// A size x size map at res_m with noise sigma noise_m (and the scenario's no-data settings).
   /// Throws std::invalid_argument on size < 1 or > 20000, res <= 0, noise < 0, and
   /// std::runtime_error when the lander is not above the site's hemisphere.
-  ElevationMap capture(const Vec3& lander_r_mci_m, const Terrain& terrain, int size_px, double res_m,
+  ElevationMap capture(const Vec3& lander_r_mcmf_m, const Terrain& terrain, int size_px, double res_m,
                        double noise_m);
 
  private:

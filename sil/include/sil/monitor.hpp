@@ -1,6 +1,10 @@
 // Landing monitor: watches the truth state and the phase the flight software reports, closes a
 // record at each phase change, checks every gate of the brief on the truth, and writes the
 // landing report (report.json schema shared by the in-process and the LCM landing).
+// The Moon rotates (moon.rotation_rate_radps): every speed of the records and gates is relative
+// to the ground (v - omega z x r), every height is above the Moon-fixed terrain, and every point
+// the monitor keeps (site, target, aim point, image centre, contact) is Moon-fixed (MCMF), so
+// distances and lat/lon are on the body. Rate 0: the non-rotating Moon, MCMF = MCI.
 #pragma once
 
 #include <string>
@@ -49,12 +53,12 @@ class LandingMonitor {
   static std::vector<std::string> gated_phase_names();
   /// Call once per step with the phase the fsw reported for the state x (before integrating).
   void observe(int phase, const PlantState& x, const Terrain& terrain);
-  /// The site the hazard avoidance chose (surface point, MCI), for the distance at touchdown; the
-  /// last one set counts (the fine site after the coarse one).
-  void set_site(const Vec3& site_mci_m) { site_ = site_mci_m; have_site_ = true; }
-  /// The centre (MCI) of a coarse image the flight software requested; the first request counts
-  /// (the flight software asks once, on entering coarse avoidance; later calls are ignored).
-  void note_coarse_image_request(const Vec3& centre_mci_m);
+  /// The site the hazard avoidance chose (surface point, Moon-fixed MCMF: harness::site_point_of),
+  /// for the distance at touchdown; the last one set counts (the fine site after the coarse one).
+  void set_site(const Vec3& site_mcmf_m) { site_ = site_mcmf_m; have_site_ = true; }
+  /// The centre (MCI at t_s) of a coarse image the flight software requested; the first request
+  /// counts (the flight software asks once, on entering coarse avoidance; later calls are ignored).
+  void note_coarse_image_request(const Vec3& centre_mci_m, double t_s);
   /// Close the run: the last phase ends at touchdown (or at the last state).
   void finish(const Plant& plant);
   bool landed() const { return td_.happened; }
@@ -93,16 +97,17 @@ class LandingMonitor {
   FootprintJudgement judgement_;  ///< the touchdown site on the true terrain (brief's criteria)
   double mass0_kg_ = 0, final_mass_kg_ = 0, duration_s_ = 0;
   int last_phase_ = -1;
-  Vec3 site_{0, 0, 0};
+  double omega_radps_ = 0;  ///< [rad/s] the Moon's rotation (moon.rotation_rate_radps)
+  Vec3 site_{0, 0, 0};     ///< [m] MCMF
   bool have_site_ = false;
   double distance_to_chosen_site_m_ = -1;             ///< [m] contact to chosen site point (3-D)
   double horizontal_distance_to_chosen_site_m_ = -1;  ///< [m] the same along the surface
-  Vec3 target_{0, 0, 0};   ///< [m] MCI, the scenario's site on its datum sphere (R + elevation)
+  Vec3 target_{0, 0, 0};   ///< [m] MCMF, the scenario's site on its datum sphere (R + elevation)
   double datum_radius_m_ = 0;
-  Vec3 aim_{0, 0, 0};      ///< [m] MCI truth position at the end of fast adjustment
+  Vec3 aim_{0, 0, 0};      ///< [m] MCMF truth position at the end of fast adjustment
   bool have_aim_ = false;
   double aim_t_s_ = 0;
-  Vec3 coarse_centre_{0, 0, 0};  ///< [m] MCI, the first coarse image centre requested
+  Vec3 coarse_centre_{0, 0, 0};  ///< [m] MCMF, the first coarse image centre requested
   bool have_coarse_centre_ = false;
   double distance_to_target_m_ = -1;  ///< [m] touchdown to target, great circle on the datum sphere
   std::string end_reason_ = "running";

@@ -3,7 +3,9 @@
 // and by the SIL process, so the two can never disagree.
 //
 // Frame: MCI, Moon-centred inertial, right-handed. z along the spin axis (north), x through
-// (lat 0, lon 0) at t = 0. The baseline Moon does not rotate, so MCI is also Moon-fixed.
+// (lat 0, lon 0) at t = 0. The Moon turns about z at the scenario's moon.rotation_rate_radps
+// (sil/moon_frame.hpp): the terrain, the site and the touchdown judgement live in the Moon-fixed
+// frame MCMF (= MCI at t = 0; docs/sensors.md, "Frames and the body"). Rate 0: MCI is Moon-fixed.
 // Units: SI throughout (m, s, kg, N, rad) unless a name says otherwise (_deg).
 #pragma once
 
@@ -11,6 +13,7 @@
 #include <cstdint>
 #include <string>
 
+#include "sil/moon_frame.hpp"
 #include "sil/scenario.hpp"
 #include "sil/terrain.hpp"
 
@@ -41,17 +44,20 @@ struct PlantState {
 struct TouchdownState {
   bool happened = false;
   double t_s = 0.0;                  ///< [s] time of contact (interpolated inside the step)
-  Vec3 r_mci_m{0, 0, 0};             ///< [m] contact position (on the terrain)
-  Vec3 v_mci_mps{0, 0, 0};           ///< [m/s] velocity at contact
-  double vertical_speed_mps = 0.0;   ///< [m/s] downward speed at contact (positive down)
-  double horizontal_speed_mps = 0.0; ///< [m/s] speed along the local surface
+  Vec3 r_mci_m{0, 0, 0};             ///< [m] contact position (on the terrain), MCI at t_s
+  Vec3 r_mcmf_m{0, 0, 0};            ///< [m] the same point, Moon-fixed (MCMF)
+  Vec3 v_mci_mps{0, 0, 0};           ///< [m/s] inertial velocity at contact, MCI
+  double vertical_speed_mps = 0.0;   ///< [m/s] downward speed relative to the ground (positive down)
+  double horizontal_speed_mps = 0.0; ///< [m/s] speed along the local surface, relative to the ground
   double tilt_deg = 0.0;             ///< [deg] angle between the body axis and the surface normal
   double mass_kg = 0.0;              ///< [kg] mass at contact
-  double lat_deg = 0.0, lon_deg = 0.0;
+  double lat_deg = 0.0, lon_deg = 0.0;  ///< [deg] of the contact, Moon-fixed
 };
 
 /// Translational dynamics with variable mass, engine limits and a slew-rate-limited thrust axis.
-/// Central gravity; fixed-step RK4 with the command held over the step (zero-order hold).
+/// Central gravity; fixed-step RK4 in MCI with the command held over the step (zero-order hold).
+/// The terrain turns with the Moon: every height query takes the position to MCMF at its time,
+/// and after touchdown the vehicle rides the surface (r = Rz(omega t) r_mcmf, v = omega z x r).
 /// The truth dispersions of the scenario ([dispersion]) apply: true thrust = thrust_scale x the
 /// limited command, mass flow = true thrust / (exhaust_vel_scale x ve), the thrust misaligned
 /// from the body axis by thrust_dir_error_deg, and the dispersed initial state.
@@ -67,7 +73,15 @@ class Plant {
   const TouchdownState& touchdown() const { return td_; }
   const Terrain& terrain() const { return terrain_; }
   /// [m] current height above the terrain.
-  double altitude_m() const { return terrain_.altitude_m(x_.r_mci_m); }
+  double altitude_m() const { return terrain_.altitude_m(position_mcmf_m()); }
+  /// [m] current position in the Moon-fixed frame (the terrain's), MCMF.
+  Vec3 position_mcmf_m() const { return mcmf_of(omega_radps_, x_.t_s, x_.r_mci_m); }
+  /// [m/s] current velocity relative to the ground (v - omega z x r), MCI axes.
+  Vec3 ground_velocity_mci_mps() const {
+    return velocity_relative_to_surface_mci(omega_radps_, x_.r_mci_m, x_.v_mci_mps);
+  }
+  /// [rad/s] the Moon's rotation rate the plant flies (the scenario's).
+  double omega_radps() const { return omega_radps_; }
   /// Set the state directly (tests, e.g. a Kepler orbit).
   void set_state(const PlantState& x) { x_ = x; }
 
@@ -78,6 +92,7 @@ class Plant {
   PlantState x_;
   TouchdownState td_;
   double misalign_azimuth_rad_ = 0.0;  ///< [rad] of the thrust misalignment about the axis
+  double omega_radps_ = 0.0;           ///< [rad/s] moon.rotation_rate_radps
 };
 
 /// Initial state from the scenario: at perilune of the landing-preparation orbit, in the plane of
