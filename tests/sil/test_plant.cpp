@@ -12,7 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "sil/monitor.hpp"
+#include "sil/moon_frame.hpp"
 #include "sil/plant.hpp"
+#include "sil/terrain.hpp"
+#include "sil/velocimeter.hpp"
 #include "sil/scenario.hpp"
 
 // cmocka last: its fail() macro would clash with std::basic_ios::fail() in the C++ headers.
@@ -375,7 +379,8 @@ int steps_to_touchdown(Plant& p, const EngineCommand& cmd, double dt, int max_st
 }
 
 void test_touchdown_free_fall(void** /*state*/) {
-  const Scenario sc;
+  Scenario sc;
+  sc.moon.rotation_rate_radps = 0.0;  // the problem's non-rotating Moon: the closed forms below
   const double rs = sc.moon.radius_m + sc.site.elevation_m;
   const Vec3 up = radial(sc.site.lat_deg, sc.site.lon_deg);
   Plant p = plant_above_site(4.0, Vec3::Zero(), up, sc);
@@ -412,7 +417,8 @@ void test_touchdown_free_fall(void** /*state*/) {
 }
 
 void test_touchdown_tilt_and_drift(void** /*state*/) {
-  const Scenario sc;
+  Scenario sc;
+  sc.moon.rotation_rate_radps = 0.0;  // the problem's non-rotating Moon
   const double rs = sc.moon.radius_m + sc.site.elevation_m;
   const Vec3 up = radial(sc.site.lat_deg, sc.site.lon_deg), east = east_of(sc.site.lon_deg);
   const Vec3 axis = std::cos(5.0 * kDeg) * up + std::sin(5.0 * kDeg) * east;  // 5 deg east
@@ -959,6 +965,115 @@ void test_dispersion_scenario(void** /*state*/) {
   }
 }
 
+
+// ---------------------------------------------------------------- the rotating Moon
+
+/// omega z x r, written out here (independent of sil::surface_velocity_mci).
+Vec3 carried(double w, const Vec3& r) { return Vec3(-w * r.y(), w * r.x(), 0.0); }
+/// Rz(a) v, written out.
+Vec3 turn_z(double a, const Vec3& v) {
+  return Vec3(std::cos(a) * v.x() - std::sin(a) * v.y(), std::sin(a) * v.x() + std::cos(a) * v.y(), v.z());
+}
+
+/// A vehicle at rest over the rotating ground 4 m above the site (v = omega z x r) falls onto the
+/// point below it: the touchdown speeds are relative to the ground (0 horizontal; the inertial
+/// speed is 3.32 m/s east), the contact lat/lon is the site's, and afterwards the vehicle rides
+/// the surface: it stays over the same Moon-fixed point (lat/lon, MCMF position, height 0) while
+/// its MCI position turns by omega t about z (closed form), with velocity omega z x r.
+void test_rotating_ground_touchdown_and_ride(void** /*state*/) {
+  const Scenario sc;  // default: the sidereal rate
+  const double w = sc.moon.rotation_rate_radps;
+  NEAR(w, 2.6617e-6, 0.0);
+  const double rs = sc.moon.radius_m + sc.site.elevation_m;
+  const Vec3 up = radial(sc.site.lat_deg, sc.site.lon_deg);
+  const Vec3 r0 = (rs + 4.0) * up;
+  Plant p = plant_above_site(4.0, carried(w, r0), up, sc);
+  NEAR(p.ground_velocity_mci_mps().norm(), 0.0, 1e-12);
+  NEAR(p.state().v_mci_mps.norm(), w * (rs + 4.0) * std::cos(sc.site.lat_deg * kDeg), 1e-12);  // 3.32 m/s
+  const int n = steps_to_touchdown(p, coast(up), 0.02, 1000);
+  assert_true(n > 0);
+  double t_want = 0, v_want = 0;
+  radial_fall(sc.moon.gm_m3ps2, rs, 4.0, &t_want, &v_want);
+  const auto& td = p.touchdown();
+  // Coriolis (2 w v ~ 2e-5 m/s^2) and centrifugal (w^2 R ~ 1e-5 m/s^2) over 2.2 s: < 1e-4 m/s.
+  NEAR(td.horizontal_speed_mps, 0.0, 1e-4);
+  NEAR(td.vertical_speed_mps, v_want, 1e-4);
+  NEAR(td.t_s, t_want, 1e-4);
+  NEAR(td.lat_deg, sc.site.lat_deg, 1e-8);  // 1e-8 deg = 0.3 mm
+  NEAR(td.lon_deg, sc.site.lon_deg, 1e-8);
+  NEAR((td.r_mcmf_m - rs * up).norm(), 0.0, 1e-3);
+  // Inertially the contact point has turned with the Moon by omega t_contact.
+  NEAR((td.r_mci_m - rs * radial(sc.site.lat_deg, sc.site.lon_deg + w * td.t_s / kDeg)).norm(), 0.0, 1e-3);
+  // The monitor's touchdown speeds and gates: relative to the ground.
+  sil::LandingMonitor mon(sc, sil::LandingMonitor::gated_phase_names());
+  mon.finish(p);
+  assert_true(mon.landed());
+  for (const auto& g : mon.gates()) {
+    if (g.name == "touchdown.horizontal_speed") NEAR(g.value, 0.0, 1e-4);
+    if (g.name == "touchdown.vertical_speed") NEAR(g.value, v_want, 1e-4);
+  }
+  NEAR(mon.distance_to_target_m(), 0.0, 1e-3);
+  // Riding the surface for 200 s.
+  for (int i = 0; i < 10000; ++i) p.step(burn(7500.0, Vec3(1, 0, 0)), 0.02);
+  const PlantState& x = p.state();
+  const double t = x.t_s;
+  NEAR(t, (n + 10000) * 0.02, 1e-9);
+  NEAR((p.position_mcmf_m() - td.r_mcmf_m).norm(), 0.0, 1e-6);
+  double lat = 0, lon = 0;
+  sil::latlon_from_vector(p.position_mcmf_m(), &lat, &lon);
+  NEAR(lat / kDeg, td.lat_deg, 1e-10);
+  NEAR(lon / kDeg, td.lon_deg, 1e-10);
+  NEAR(p.altitude_m(), 0.0, 1e-6);
+  const Vec3 want = turn_z(w * t, td.r_mcmf_m);
+  NEAR((x.r_mci_m - want).norm(), 0.0, 1e-6);
+  NEAR((x.r_mci_m - td.r_mci_m).norm(), w * (t - td.t_s) * rs * std::cos(sc.site.lat_deg * kDeg), 1e-3);  // 1.3 m
+  NEAR((x.v_mci_mps - carried(w, x.r_mci_m)).norm(), 0.0, 1e-12);
+  NEAR(p.ground_velocity_mci_mps().norm(), 0.0, 1e-12);
+}
+
+/// The velocimeter of a vehicle at rest over the rotating ground (100 m up, beams about nadir)
+/// reads 0 on every beam, truth and measurement (noise and scale errors off); the same vehicle at
+/// inertial rest reads the ground's motion, -e . (omega z x r), on each beam.
+void test_velocimeter_at_rest_over_ground(void** /*state*/) {
+  Scenario sc;
+  const double w = sc.moon.rotation_rate_radps;
+  sc.velocimeter.sigma_mps = 0.0;
+  sc.velocimeter.sigma_fraction = 0.0;
+  sc.velocimeter.scale_sigma = 0.0;
+  const Plant p(sc);
+  const double t = 100.0;  // the Moon has turned: the MCI position of the site is Rz(w t) of its MCMF one
+  const Vec3 up_mcmf = radial(sc.site.lat_deg, sc.site.lon_deg);
+  const Vec3 r = turn_z(w * t, (sc.moon.radius_m + sc.site.elevation_m + 100.0) * up_mcmf);
+  // +z_B up (beams down): the rotation from z to up about z x up.
+  const Vec3 k = Vec3(0, 0, 1).cross(r.normalized());
+  const double half = 0.5 * std::atan2(k.norm(), r.normalized().z());
+  const Vec3 kq = std::sin(half) * k.normalized();
+  const sil::Quat q(std::cos(half), kq.x(), kq.y(), kq.z());
+  sil::Velocimeter vel(sc.velocimeter, w);
+  const sil::VelocimeterSample m = vel.measure(t, r, carried(w, r), q, p.terrain());
+  const auto beams = sil::velocimeter_beams(sc.velocimeter);
+  for (size_t i = 0; i < beams.size(); ++i) {
+    assert_true(m.valid[i]);
+    NEAR(m.true_vel_mps[i], 0.0, 1e-12);
+    NEAR(m.vel_mps[i], 0.0, 1e-12);
+  }
+  sil::Velocimeter vel2(sc.velocimeter, w);
+  const sil::VelocimeterSample m2 = vel2.measure(t, r, Vec3::Zero(), q, p.terrain());
+  for (size_t i = 0; i < beams.size(); ++i) NEAR(m2.true_vel_mps[i], -(q * beams[i]).dot(carried(w, r)), 1e-12);
+}
+
+/// Rotation 0: MCMF is MCI and the helpers return their input exactly (the bit-identity of the
+/// non-rotating Moon rests on it).
+void test_rotation_zero_is_identity(void** /*state*/) {
+  const Vec3 r(1.2e6, -3.4e5, 1.1e6), v(-0.0, 12.5, -1.0);
+  assert_true(sil::mcmf_of(0.0, 500.0, r) == r && sil::mci_of(0.0, 500.0, r) == r);
+  assert_true(sil::mcmf_of(2.6617e-6, 0.0, r) == r);
+  assert_true(sil::velocity_relative_to_surface_mci(0.0, r, v) == v);
+  const Vec3 back = sil::mci_of(2.6617e-6, 600.0, sil::mcmf_of(2.6617e-6, 600.0, r));
+  NEAR((back - r).norm(), 0.0, 1e-8);
+  NEAR(sil::mcmf_of(2.6617e-6, 600.0, r).norm(), r.norm(), 1e-8);
+}
+
 }  // namespace
 
 int main(void) {
@@ -977,6 +1092,9 @@ int main(void) {
       cmocka_unit_test(test_touchdown_tilt_and_drift),
       cmocka_unit_test(test_touchdown_powered_partial_step),
       cmocka_unit_test(test_touchdown_starting_on_ground),
+      cmocka_unit_test(test_rotating_ground_touchdown_and_ride),
+      cmocka_unit_test(test_velocimeter_at_rest_over_ground),
+      cmocka_unit_test(test_rotation_zero_is_identity),
       cmocka_unit_test(test_sensor_known_answer),
       cmocka_unit_test(test_sensor_reproducible),
       cmocka_unit_test(test_sensor_statistics),

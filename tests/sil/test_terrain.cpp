@@ -784,7 +784,7 @@ void test_touchdown_report_on_slope(void** /*state*/) {
     coast.dir_mci = x.axis_mci;
     for (int i = 0; i < 200 && !p.touchdown().happened; ++i) p.step(coast, 0.02);
     assert_true(p.touchdown().happened);
-    NEAR(p.terrain().altitude_m(p.touchdown().r_mci_m), 0.0, 1e-6);
+    NEAR(p.terrain().altitude_m(p.touchdown().r_mcmf_m), 0.0, 1e-6);  // the terrain is Moon-fixed
     mon.finish(p);
     const sil::FootprintJudgement& j = mon.touchdown_judgement();
     const std::string json = mon.to_json();
