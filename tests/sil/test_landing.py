@@ -42,7 +42,11 @@ BRIEF_GATES = {
 # bit-identical unless a behaviour change is deliberate and named; so the bounds are tight (0.5 kg,
 # 0.04 %; 0.5 s) and a change of guidance that moves them must update these numbers with its new
 # measurement, instead of passing unnoticed inside a wide band.
-MEASURED = {"sil/scenarios/default.toml": (1161.256, 514.306), "sil/scenarios/west_light.toml": (1111.942, 496.404)}
+# Issue 12 section 3 (branch rotating-moon): the Moon rotates at 2.6617e-6 rad/s in the plant and the
+# flight software; measured 1161.254 kg / 514.306 s and 1111.945 kg / 496.404 s (before, on the
+# non-rotating Moon: 1161.256 / 514.306 and 1111.942 / 496.404, which rotation_rate_radps = 0 still
+# reproduces bit for bit).
+MEASURED = {"sil/scenarios/default.toml": (1161.254, 514.306), "sil/scenarios/west_light.toml": (1111.945, 496.404)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 

@@ -1,7 +1,8 @@
 """Where the landing came down, reported honestly (issue 13, section 2): report.json's target is the
 scenario's site; the touchdown's distance to it is the great circle on the site's datum sphere, recomputed
 here from the reported latitude and longitude (haversine); the aim point is the ground below the truth
-at the end of fast adjustment, checked against the plant's own step record (land --steps-csv); the
+at the end of fast adjustment, checked against the plant's own step record (land --steps-csv; MCI, taken
+to the rotating Moon's fixed frame here); the
 distance to the hazard-chosen site carries its new name, the old one is gone; and the printed summary
 says both distances."""
 import csv
@@ -28,6 +29,19 @@ def haversine_m(lat1_deg, lon1_deg, lat2_deg, lon2_deg, radius_m):
 
 def latlon_deg(x, y, z):
     return math.degrees(math.atan2(z, math.hypot(x, y))), math.degrees(math.atan2(y, x))
+
+
+# The Moon rotates (issue 12 section 3): the default of [moon] rotation_rate_radps (sil/scenario.hpp).
+DEFAULT_ROTATION_RADPS = 2.6617e-6
+
+
+def moon_fixed_latlon_deg(sc, t_s, x, y, z):
+    """Lat/lon on the rotating body of the MCI point (x, y, z) at t_s: MCMF = Rz(-omega t) MCI, so the
+    longitude is the inertial one less omega t."""
+    w = sc.get("moon", {}).get("rotation_rate_radps", DEFAULT_ROTATION_RADPS)
+    lat, lon = latlon_deg(x, y, z)
+    lon = (lon - math.degrees(w * t_s) + 180.0) % 360.0 - 180.0
+    return lat, lon
 
 
 @pytest.fixture(scope="module", params=SCENARIOS)
@@ -80,7 +94,7 @@ def test_aim_point_is_below_the_truth_at_the_end_of_fast_adjustment(landing):
     assert row is not None, "no fast_adjustment -> coarse_avoidance change in steps.csv"
     fa = next(p for p in rep["phases"] if p["name"] == "fast_adjustment")
     assert float(row["t_s"]) == pytest.approx(fa["t_end_s"], abs=1e-6)
-    lat, lon = latlon_deg(float(row["rx_m"]), float(row["ry_m"]), float(row["rz_m"]))
+    lat, lon = moon_fixed_latlon_deg(sc, float(row["t_s"]), float(row["rx_m"]), float(row["ry_m"]), float(row["rz_m"]))
     aim = rep["aim_point"]
     assert aim["lat_deg"] == pytest.approx(lat, abs=1e-11) and aim["lon_deg"] == pytest.approx(lon, abs=1e-11)
     d = haversine_m(lat, lon, sc["site"]["lat_deg"], sc["site"]["lon_deg"], _datum_radius(sc))

@@ -36,6 +36,7 @@ def test_command(tmp_path):
                        capture_output=True, text=True, timeout=60)
     assert p.returncode == 0, p.stderr
     assert "perilune:" in p.stdout and "apolune:" in p.stdout and "19.5100W" in p.stdout
+    assert "rotating Moon" in p.stdout and "relative to the ground" in p.stdout
     assert out.exists()
 
 
@@ -43,3 +44,38 @@ def test_missing_optimum_is_a_clear_error(tmp_path):
     p = subprocess.run([sys.executable, "-m", "tools.optimal.orbit", "--optimum", str(tmp_path / "none.json")],
                        cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert p.returncode != 0 and "not found" in p.stderr
+
+
+def test_rotating_moon(optimum):
+    """The rotating Moon's answer against closed forms: the perilune omega t_f east (t_f: the end of the
+    in-plane descent, braking + fast adjustment), the same latitude and inertial speed; relative to the
+    ground the perilune velocity gains omega r cos(lat) to the west; the apolune is passed half a period
+    earlier, a further omega P / 2 east on the turning Moon."""
+    o = orbit.orbit_points(optimum)
+    r, p = o["rotating"], o["perilune"]
+    w = 2.6617e-6
+    assert r["rotation_radps"] == w
+    t_f = optimum["landing"]["trajectory"]["braking"][-1]["t_s"] + optimum["landing"]["trajectory"]["fast"][-1]["t_s"]
+    assert 400.0 < t_f < 450.0 and r["t_end_of_in_plane_s"] == pytest.approx(t_f, abs=1e-9)
+    rp = r["perilune"]
+    assert rp["lat_deg"] == p["lat_deg"] and rp["speed_mps"] == p["speed_mps"]
+    assert rp["lon_deg"] == pytest.approx(p["lon_deg"] + math.degrees(w * t_f), abs=1e-12)
+    ve = w * p["radius_m"] * math.cos(math.radians(p["lat_deg"]))
+    assert ve == pytest.approx(3.978, abs=1e-3)
+    g = rp["ground"]
+    assert g["east_mps"] == pytest.approx(-ve, rel=1e-12) and g["north_mps"] == p["speed_mps"]
+    assert g["speed_mps"] == pytest.approx(math.sqrt(p["speed_mps"] ** 2 + ve ** 2), rel=1e-12)
+    assert g["heading_deg"] == pytest.approx(-math.degrees(math.atan(ve / p["speed_mps"])), rel=1e-9)
+    ra = r["apolune"]
+    lon_a = (rp["lon_deg"] + 180.0 + math.degrees(w * o["period_s"] / 2) + 180.0) % 360.0 - 180.0
+    assert ra["lon_deg"] == pytest.approx(lon_a, abs=1e-9) and ra["lat_deg"] == -p["lat_deg"]
+    inp = optimum["inputs"]
+    rs = inp["radius_m"] + inp["elevation_m"]
+    nr = r["non_rotating_answer_flown"]
+    assert nr["site_cross_track_at_end_of_in_plane_m"] == pytest.approx(
+        w * t_f * rs * math.cos(math.radians(inp["site_lat_deg"])), rel=1e-12)
+    assert 1000.0 < nr["site_cross_track_at_end_of_in_plane_m"] < 2000.0
+    # rotation 0 gives back the non-rotating answer
+    r0 = orbit.rotating_orbit(inp, p["lat_deg"], p["lon_deg"], p["radius_m"], o["apolune"]["radius_m"],
+                              p["speed_mps"], o["apolune"]["speed_mps"], o["period_s"], t_f, 500.0, w=0.0)
+    assert r0["perilune"]["lon_deg"] == pytest.approx(p["lon_deg"], abs=1e-12) and r0["perilune"]["ground"]["speed_mps"] == p["speed_mps"]

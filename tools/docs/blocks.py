@@ -218,9 +218,14 @@ def results_orbit(src):
          f"{o['period_s'] / 60:.2f} min |", "",
          _wrap(f"The perilune is the designed descent's range (main braking {mb_deg:.3f} "
                f"deg + fast adjustment {op['fast']['end']['downrange_deg'] - mb_deg:.3f} "
-               f"deg) south of the site on its meridian. If the Moon's rotation were modelled the site would move "
-               f"{o['rotation_note']['site_drift_east_m_if_rotating']:.0f} m east during the "
-               f"{o['rotation_note']['descent_duration_s']:.0f} s descent.")]
+               f"deg) south of the site on its meridian (the non-rotating Moon). On the rotating Moon "
+               f"({o['rotating']['rotation_radps']:.4e} rad/s) the site moves "
+               f"{o['rotating']['non_rotating_answer_flown']['site_cross_track_at_end_of_in_plane_m']:.0f} m east "
+               f"by the end of the in-plane descent ({o['rotating']['t_end_of_in_plane_s']:.0f} s): the perilune "
+               f"for it is {lon(o['rotating']['perilune']['lon_deg'])} (same latitude), and relative to the ground "
+               f"the perilune velocity is {o['rotating']['perilune']['ground']['speed_mps']:.3f} m/s heading "
+               f"{o['rotating']['perilune']['ground']['heading_deg']:.3f} deg "
+               f"({-o['rotating']['perilune']['ground']['east_mps']:.2f} m/s west).")]
     return f"`make orbit` (build/orbit/orbit.json, from {orel})", "\n".join(L)
 
 
