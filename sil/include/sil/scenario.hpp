@@ -16,9 +16,10 @@ struct DemGrid;  // sil/terrain.hpp: a loaded DEM (shared, immutable)
 struct MoonConfig {
   double radius_m = 1737013.0;   ///< [m] mean radius (brief)
   double gm_m3ps2 = 4.9028e12;   ///< [m^3/s^2] GM (brief; LRO-era value, not 6.674e-11*7.3477e22)
-  /// [rad/s] sidereal rotation about MCI z (2 pi / 27.321661 d; NAVSPEC, issue 12). Used so far
-  /// only by the raw sensor models (sil/moon_frame.hpp); the plant's dynamics and terrain do not
-  /// rotate yet. 0: the problem's non-rotating Moon.
+  /// [rad/s] sidereal rotation about MCI z (2 pi / 27.321661 d, IAU; docs/sensors.md "Conventions",
+  /// issue 12 section 3). The plant's terrain, site, camera, sensors and monitor turn with it
+  /// (sil/moon_frame.hpp); the harness uploads it to the flight software (moon_rotation_radps).
+  /// 0: the problem's non-rotating Moon.
   double rotation_rate_radps = 2.6617e-6;
 };
 
