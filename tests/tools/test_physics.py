@@ -31,8 +31,12 @@ def steps(land_bin, tmp_path_factory):
     from tools import land_runner
     from tools.optimal.scenario_toml import derived_scenario, load_toml
     out = tmp_path_factory.mktemp("physics")
+    # On the non-rotating Moon: on the rotating one (issue 12 section 3) guidance brakes the ground-relative
+    # velocity, whose 4 m/s across the orbit plane tilts the thrust out of it (0.0024), which the planar
+    # formulation does not carry (669 m after main braking).
     quiet = derived_scenario(load_toml(SCENARIO), {"sensors.pos_sigma_m": 0.0, "sensors.vel_sigma_mps": 0.0,
-                                                   "sensors.alt_sigma_m": 0.0}, out / "quiet.toml",
+                                                   "sensors.alt_sigma_m": 0.0, "moon.rotation_rate_radps": 0.0},
+                             out / "quiet.toml",
                              "tests/tools/test_physics.py: default, sensor noise off", base_path=SCENARIO)
     p = land_runner.run(quiet, out, args=("--steps-csv", out / "steps.csv"), land_bin=land_bin, timeout_s=60)
     assert p.returncode == 0, p.log
