@@ -44,6 +44,9 @@ BRIEF_GATES = {
 # bit-identical unless a behaviour change is deliberate and named; so the bounds are tight (0.5 kg,
 # 0.04 %; 0.5 s) and a change of guidance that moves them must update these numbers with its new
 # measurement, instead of passing unnoticed inside a wide band.
+# Named behaviour changes: issue 13 section 3 (quintic descent law by default), issue 12 section 3
+# (the rotating Moon, 2.6617e-6 rad/s in plant and fsw; rotation_rate_radps = 0 reproduces the former
+# landings bit for bit). MEASURED: the merged main's landings.
 MEASURED = {"sil/scenarios/default.toml": (1172.485, 533.027), "sil/scenarios/west_light.toml": (1121.910, 514.775)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 

@@ -138,6 +138,7 @@ static void land_on_a_point_mass(double descent_law, fsw_law_t want)
     fsw_config_default(&cfg);
     cfg.nav_filter_on = 0.0; /* guidance on the model state given in the input, not the filter */
     cfg.descent_law = descent_law;
+    cfg.moon_rotation_radps = 0.0; /* the model Moon of the test does not rotate */
     long descent_steps = 0;
     long want_steps = 0;
     long main_table_steps = 0;
