@@ -55,7 +55,7 @@ void eskf_config_default(eskf_config_t *cfg)
     cfg->beam_b[3] = vec3_make(-0.34202014332566873, 0.0, -0.93969262078590838);
     cfg->vel_sigma_mps = 0.02;                  /* NAVSPEC: 0.02 m/s + 0.1 % */
     cfg->vel_sigma_frac = 1e-3;
-    cfg->vel_scale_sigma_frac = 0.0;            /* set to the plant's scale factor */
+    cfg->vel_scale_sigma_frac = 5e-4;           /* the plant's per-beam turn-on scale factor (docs/sensors.md) */
     cfg->gate_chi2 = 10.828;                    /* 99.9 % point of chi-square, 1 dof */
     cfg->max_age_s = 0.1;
     cfg->exclude_after = 10u;                   /* 0.2 s of refusals at 50 Hz */
@@ -78,7 +78,7 @@ static bool eskf_config_noise_ok(const eskf_config_t *c)
            eskf_nonneg(c->accel_sf_frac) && eskf_nonneg(c->accel_sf_tau_s) && eskf_pos(c->star_sigma_rad) &&
            eskf_pos(c->range_sigma_m) && eskf_nonneg(c->range_sigma_frac) && eskf_nonneg(c->range_bias_sigma_m) &&
            eskf_nonneg(c->terrain_sigma_m) && eskf_nonneg(c->terrain_sigma_frac) && eskf_pos(c->vel_sigma_mps) &&
-           eskf_nonneg(c->vel_sigma_frac) && eskf_nonneg(c->vel_scale_sigma_frac);
+           eskf_nonneg(c->vel_sigma_frac) && eskf_pos(c->vel_scale_sigma_frac);
 }
 
 bool eskf_config_validate(const eskf_config_t *cfg)
@@ -121,6 +121,7 @@ bool eskf_init(const eskf_config_t *cfg, eskf_state_t *st, const eskf_init_t *in
     const double s_th2 = cfg->star_sigma_rad * cfg->star_sigma_rad;
     const double s_ba2 = cfg->ba_sigma0_mps2 * cfg->ba_sigma0_mps2;
     const double s_bg2 = cfg->bg_sigma0_radps * cfg->bg_sigma0_radps;
+    const double s_sv2 = cfg->vel_scale_sigma_frac * cfg->vel_scale_sigma_frac;
     quat_t q0 = quat_identity();
     (void)memset(st, 0, sizeof *st);
     bool ok = eskf_config_validate(cfg) && (isfinite(in->t_s) != 0) && vec3_is_finite(in->r0_mci_m) &&
@@ -142,6 +143,9 @@ bool eskf_init(const eskf_config_t *cfg, eskf_state_t *st, const eskf_init_t *in
             st->p.a[ESKF_ITH + i][ESKF_ITH + i] = s_th2;
             st->p.a[ESKF_IBA + i][ESKF_IBA + i] = s_ba2;
             st->p.a[ESKF_IBG + i][ESKF_IBG + i] = s_bg2;
+        }
+        for (size_t i = 0u; i < ESKF_BEAMS; i++) {
+            st->p.a[ESKF_ISV + i][ESKF_ISV + i] = s_sv2;
         }
         ok = eskf_p0_ok(&st->p);
     }
@@ -348,6 +352,21 @@ void eskf_h_beam(const eskf_config_t *cfg, const ins_state_t *nom, vec3_t e_b, d
     *m_mps = vec3_dot(e, v_rel);
 }
 
+void eskf_h_beam_scaled(const eskf_config_t *cfg, const ins_state_t *nom, double sf, uint32_t beam, double *m_mps,
+                        double h[MAT_N])
+{
+    /* m = (1 + s) e.(v - w x r): the scale factor is a state (a turn-on constant of each beam; as
+     * white noise it averaged down over 4 beams at 50 Hz and the filter became overconfident) */
+    const double g = 1.0 + sf;
+    double m0 = 0.0;
+    eskf_h_beam(cfg, nom, cfg->beam_b[(beam < ESKF_BEAMS) ? beam : 0u], &m0, h);
+    for (size_t j = 0u; j < ESKF_ISV; j++) {
+        h[j] *= g;
+    }
+    h[ESKF_ISV + ((beam < ESKF_BEAMS) ? beam : 0u)] = m0;
+    *m_mps = g * m0;
+}
+
 vec3_t eskf_star_residual(const ins_state_t *nom, quat_t q_meas)
 {
     return quat_to_rotvec(quat_mul(q_meas, quat_conj(nom->q_mci_b)));
@@ -455,6 +474,9 @@ static bool eskf_fuse(eskf_state_t *st, double y, const double ph[MAT_N], double
             dx[i] = k[i] * y;
         }
         eskf_inject(&st->nom, dx);
+        for (size_t i = 0u; i < ESKF_BEAMS; i++) {
+            st->vel_sf[i] += dx[ESKF_ISV + i];
+        }
     }
     return ok;
 }
@@ -530,11 +552,10 @@ bool eskf_update_beam(const eskf_config_t *cfg, eskf_state_t *st, uint32_t beam,
             double h[MAT_N];
             double pred = 0.0;
             eskf_nominal_at(st, age_s, &nb);
-            eskf_h_beam(cfg, &nb, cfg->beam_b[beam], &pred, h);
+            eskf_h_beam_scaled(cfg, &nb, st->vel_sf[beam], beam, &pred, h);
             if ((isfinite(m->value) != 0) && (fabs(m->value) < 1e4)) {
                 const double s_n = cfg->vel_sigma_mps + (cfg->vel_sigma_frac * fabs(m->value));
-                const double s_sf = cfg->vel_scale_sigma_frac * m->value;
-                fused = eskf_scalar(cfg, st, ch, m->value, pred, (s_n * s_n) + (s_sf * s_sf), h);
+                fused = eskf_scalar(cfg, st, ch, m->value, pred, s_n * s_n, h);
             } else {
                 eskf_geometry(ch);
             }

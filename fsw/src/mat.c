@@ -87,7 +87,7 @@ bool mat_nn_cholesky(const mat_nn_t *a, size_t n, mat_nn_t *l)
 double mat_nn_innov(const mat_nn_t *p, const double h[MAT_N], double r_var, double ph[MAT_N])
 {
     /* p symmetric: p h is the sum of the rows of p weighted by h, read contiguously; the zero
-     * entries of h (a measurement row has 1 to 9 of 15 non-zero) are skipped. */
+     * entries of h (a measurement row has 1 to 10 of 19 non-zero) are skipped. */
     double s = r_var;
     for (size_t i = 0u; i < MAT_N; i++) {
         ph[i] = 0.0;

@@ -59,6 +59,7 @@ typedef struct {
     double t;
     vec3_t ba, bg; /* true IMU biases (body) */
     double sf;     /* accelerometer scale factor error */
+    double vsf[ESKF_BEAMS]; /* velocimeter beam scale factor errors (turn-on constants) */
     rng_t rng;
     double star_period_s;
 } truth_t;
@@ -160,7 +161,7 @@ static void t_step(truth_t *t, const eskf_config_t *c, vec3_t a_cmd_mci, eskf_in
         const double m = tu_dot(e, v_rel);
         in->beam[i].t_s = t->t;
         in->beam[i].valid = t_slant(t->r, e) < 5000.0;
-        in->beam[i].value = m + rng_n(&t->rng) * (0.02 + 1e-3 * fabs(m));
+        in->beam[i].value = (1.0 + t->vsf[i]) * m + rng_n(&t->rng) * (0.02 + 1e-3 * fabs(m));
     }
 }
 
@@ -214,6 +215,9 @@ static void truth_init(truth_t *t, uint64_t seed, vec3_t r, vec3_t v, vec3_t thr
     t->ba = rng_v(&t->rng, c->ba_sigma0_mps2);
     t->bg = rng_v(&t->rng, c->bg_sigma0_radps);
     t->sf = 100e-6;
+    for (size_t i = 0; i < ESKF_BEAMS; i++) {
+        t->vsf[i] = c->vel_scale_sigma_frac * rng_n(&t->rng);
+    }
     t->star_period_s = 0.2; /* 5 Hz */
 }
 
@@ -230,6 +234,9 @@ static void err_state(const eskf_state_t *st, const truth_t *t, double e[MAT_N])
         e[3 * b] = all[b].x;
         e[3 * b + 1] = all[b].y;
         e[3 * b + 2] = all[b].z;
+    }
+    for (size_t i = 0; i < ESKF_BEAMS; i++) {
+        e[ESKF_ISV + i] = st->vel_sf[i] - t->vsf[i];
     }
 }
 
@@ -283,6 +290,15 @@ static double m_beam(const eskf_config_t *c, const ins_state_t *n, double h[MAT_
     return m;
 }
 
+static double g_beam_sf; /* the scale factor of the scaled beam model (test data only) */
+
+static double m_beam_scaled(const eskf_config_t *c, const ins_state_t *n, double h[MAT_N])
+{
+    double m = 0;
+    eskf_h_beam_scaled(c, n, g_beam_sf, 1u, &m, h);
+    return m;
+}
+
 /* The star tracker "measures" the attitude error: the predicted value is -residual. */
 static double m_star(const eskf_config_t *c, const ins_state_t *n, double h[MAT_N])
 {
@@ -312,7 +328,7 @@ static void check_jacobian(model_fn f, const eskf_config_t *c, const ins_state_t
     double hh[MAT_N];
     (void)f(c, n, h);
     const double eps_blk[5] = {1.0, 1e-2, 1e-6, 1e-3, 1e-3};
-    for (size_t j = 0; j < MAT_N; j++) {
+    for (size_t j = 0; j < ESKF_ISV; j++) { /* the nominal state's 15; the beam scale: its own test */
         double dx[MAT_N] = {0};
         ins_state_t np = *n;
         ins_state_t nm = *n;
@@ -355,6 +371,23 @@ static void test_jacobian_beam(void **s)
     check_jacobian(m_beam, &c, &n, 1e-5, 1e-9);
     c.omega_moon_radps = 0.0;
     check_jacobian(m_beam, &c, &n, 1e-5, 1e-9);
+    /* with the beam's scale factor: the geometric columns, and the scale column by differences */
+    g_beam_sf = 3e-3;
+    check_jacobian(m_beam_scaled, &c, &n, 1e-5, 1e-9);
+    double hs[MAT_N];
+    double hh[MAT_N];
+    double m0 = 0;
+    double m_p = 0;
+    double m_m = 0;
+    eskf_h_beam(&c, &n, c.beam_b[1], &m0, hh);
+    eskf_h_beam_scaled(&c, &n, g_beam_sf, 1u, &m_p, hs);
+    assert_near(m_p, (1.0 + g_beam_sf) * m0, 1e-12 * fabs(m0));
+    eskf_h_beam_scaled(&c, &n, g_beam_sf + 1e-4, 1u, &m_p, hh);
+    eskf_h_beam_scaled(&c, &n, g_beam_sf - 1e-4, 1u, &m_m, hh);
+    assert_near(hs[ESKF_ISV + 1u], (m_p - m_m) / 2e-4, 1e-9 * fabs(m0));
+    for (size_t i = 0; i < ESKF_BEAMS; i++) { /* the other beams' scale factors do not enter */
+        assert_true((i == 1u) || (hs[ESKF_ISV + i] == 0.0));
+    }
     /* NAVSPEC sign: positive when moving along the beam, relative to the rotating ground */
     c.omega_moon_radps = 2.6617e-6;
     ins_state_t still = n;
@@ -707,7 +740,7 @@ static void test_full_descent_consistent(void **st)
         descent_start(&s, 1000u + run);
         descent_result_t r;
         descent_run(&s, DESCENT_S, &r);
-        print_message("descent seed %u: %d steps, NEES mean %.2f (15 states), outside 3-sigma %.3f %%, "
+        print_message("descent seed %u: %d steps, NEES mean %.2f (19 states), outside 3-sigma %.3f %%, "
                       "final alt err %.3f m (1-sigma %.3f), final alt %.0f m, ground speed %.1f m/s\n",
                       (unsigned)(1000u + run), r.steps, r.nees_mean, 100.0 * r.frac_out, r.final_alt_err_m,
                       alt_sigma(&s), tu_norm(s.t.r) - R_DATUM, tu_norm(s.t.v));
@@ -721,9 +754,9 @@ static void test_full_descent_consistent(void **st)
         }
         nees_all += r.nees_mean;
     }
-    /* Each run's time-averaged NEES counted as one chi-square(15) sample: a conservative band. */
-    const double lo = chi2_q(15.0 * RUNS, -1.96) / RUNS;
-    const double hi = chi2_q(15.0 * RUNS, 1.96) / RUNS;
+    /* Each run's time-averaged NEES counted as one chi-square(MAT_N) sample: a conservative band. */
+    const double lo = chi2_q((double)MAT_N * RUNS, -1.96) / RUNS;
+    const double hi = chi2_q((double)MAT_N * RUNS, 1.96) / RUNS;
     print_message("NEES mean over %d runs %.2f, 95 %% band [%.2f, %.2f]\n", RUNS, nees_all / RUNS, lo, hi);
     assert_true(nees_all / RUNS > lo);
     assert_true(nees_all / RUNS < hi);

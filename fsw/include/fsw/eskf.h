@@ -67,6 +67,7 @@
 #define ESKF_ITH 6u
 #define ESKF_IBA 9u
 #define ESKF_IBG 12u
+#define ESKF_ISV 15u /**< velocimeter beam scale factors, one per beam (ESKF_BEAMS) */
 
 #define ESKF_BEAMS 4u
 /** Measurement channels: the star tracker, the range sensor, then the beams. */
@@ -120,7 +121,7 @@ typedef struct {
     vec3_t beam_b[ESKF_BEAMS];   /**< [-] unit velocimeter beams, body */
     double vel_sigma_mps;        /**< [m/s] beam noise, constant part */
     double vel_sigma_frac;       /**< [-] beam noise, part proportional to the measurement */
-    double vel_scale_sigma_frac; /**< [-] beam scale factor 1-sigma (not estimated) */
+    double vel_scale_sigma_frac; /**< [-] beam scale factor, turn-on 1-sigma (estimated: states ESKF_ISV..) */
     double gate_chi2;            /**< [-] NIS threshold per scalar */
     double max_age_s;            /**< [s] older measurements are stale */
     uint32_t exclude_after;      /**< consecutive refusals that exclude a channel */
@@ -190,6 +191,7 @@ typedef struct {
     vec3_t a_mci_mps2;      /**< [m/s^2] last total acceleration (latency extrapolation) */
     vec3_t dv_hold_b_mps;   /**< last good IMU sample */
     vec3_t dth_hold_b_rad;
+    double vel_sf[ESKF_BEAMS]; /**< [-] estimated velocimeter scale factor of each beam */
     eskf_channel_t ch[ESKF_CHANNELS];
     uint32_t status;        /**< ESKF_FS_* */
     uint32_t n_imu_held;
@@ -233,6 +235,10 @@ void eskf_inject(ins_state_t *nom, const double dx[MAT_N]);
 bool eskf_h_range(const eskf_config_t *cfg, const ins_state_t *nom, double *rho_m, double *cos_inc, double h[MAT_N]);
 /** Beam model: predicted ground-relative velocity along e_b [m/s] and its Jacobian row. */
 void eskf_h_beam(const eskf_config_t *cfg, const ins_state_t *nom, vec3_t e_b, double *m_mps, double h[MAT_N]);
+/** Beam model with the beam's scale factor sf: (1 + sf) e.(v - w x r) and its Jacobian row (the
+ *  scale factor state of the beam included). */
+void eskf_h_beam_scaled(const eskf_config_t *cfg, const ins_state_t *nom, double sf, uint32_t beam, double *m_mps,
+                        double h[MAT_N]);
 /** Star residuals log(q_meas (x) conj(q^)) [rad] (the predicted value is 0, H picks dtheta). */
 vec3_t eskf_star_residual(const ins_state_t *nom, quat_t q_meas);
 
