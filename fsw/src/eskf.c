@@ -23,8 +23,8 @@ void eskf_config_default(eskf_config_t *cfg)
     const double ug = 9.80665e-6; /* [m/s^2] one micro-g */
     const double rt_h = 60.0;     /* sqrt(3600 s) */
     (void)memset(cfg, 0, sizeof *cfg);
-    cfg->gm_m3ps2 = 4.9028e12;                  /* NAVSPEC, as the flight config */
-    cfg->omega_moon_radps = 2.6617e-6;          /* NAVSPEC: sidereal rate */
+    cfg->gm_m3ps2 = 4.9028e12;                  /* docs/sensors.md, as the flight config */
+    cfg->omega_moon_radps = 2.6617e-6;          /* docs/sensors.md: sidereal rate */
     cfg->datum_radius_m = 1737013.0 - 2641.0;   /* mean radius + default site elevation (scenario) */
     cfg->dt_max_s = 0.1;                        /* 5 steps of 50 Hz */
     /* Navigation-grade IMU (Groves 2013, Principles of GNSS, Inertial and Multisensor Integrated
@@ -39,21 +39,21 @@ void eskf_config_default(eskf_config_t *cfg)
     cfg->accel_sf_tau_s = 10.0;
     cfg->imu_dv_max_mps = 0.5;                  /* 25 m/s^2 over 20 ms: 4x the engine's most */
     cfg->imu_dth_max_rad = 0.02;                /* 57 deg/s over 20 ms */
-    cfg->star_sigma_rad = 10.0 * arcsec;        /* NAVSPEC: 10 arcsec per axis */
+    cfg->star_sigma_rad = 10.0 * arcsec;        /* docs/sensors.md: 10 arcsec per axis */
     cfg->range_beam_b = vec3_make(0.70710678118654752, 0.0, -0.70710678118654752);
-    cfg->range_sigma_m = 0.1;                   /* NAVSPEC: 0.1 m + 0.1 % of range */
+    cfg->range_sigma_m = 0.1;                   /* docs/sensors.md: 0.1 m + 0.1 % of range */
     cfg->range_sigma_frac = 1e-3;
-    cfg->range_bias_sigma_m = 0.0;              /* NAVSPEC gives none: set it to the plant's */
+    cfg->range_bias_sigma_m = 0.0;              /* docs/sensors.md: the plant has none by default */
     cfg->terrain_sigma_m = 0.2;                 /* the selected site is flat to ~0.2 m */
     cfg->terrain_sigma_frac = 2e-3;             /* 30 m of relief seen from 15 km (mare) */
-    cfg->range_min_m = 1.0;                     /* NAVSPEC */
+    cfg->range_min_m = 1.0;                     /* docs/sensors.md */
     cfg->range_max_m = 20000.0;
     cfg->range_incidence_max_rad = 70.0 * deg;
     cfg->beam_b[0] = vec3_make(0.0, 0.34202014332566873, -0.93969262078590838);
     cfg->beam_b[1] = vec3_make(0.0, -0.34202014332566873, -0.93969262078590838);
     cfg->beam_b[2] = vec3_make(0.34202014332566873, 0.0, -0.93969262078590838);
     cfg->beam_b[3] = vec3_make(-0.34202014332566873, 0.0, -0.93969262078590838);
-    cfg->vel_sigma_mps = 0.02;                  /* NAVSPEC: 0.02 m/s + 0.1 % */
+    cfg->vel_sigma_mps = 0.02;                  /* docs/sensors.md: 0.02 m/s + 0.1 % */
     cfg->vel_sigma_frac = 1e-3;
     cfg->vel_scale_sigma_frac = 5e-4;           /* the plant's per-beam turn-on scale factor (docs/sensors.md) */
     cfg->gate_chi2 = 10.828;                    /* 99.9 % point of chi-square, 1 dof */
@@ -63,6 +63,8 @@ void eskf_config_default(eskf_config_t *cfg)
     cfg->stuck_after = 10u;
     cfg->stuck_tol = 1e-9;
     cfg->stuck_change_sigma = 3.0;
+    cfg->vel_jump_beams = 3u;                   /* 3 of 4 beams disagree together: the state is wrong */
+    cfg->vel_jump_gain = 9.0;                   /* (3 y)^2: a beam 20 deg off the axis sees 0.34 of a lateral error */
 }
 
 static bool eskf_pos(double x) { return (isfinite(x) != 0) && (x > 0.0); }
@@ -90,7 +92,7 @@ bool eskf_config_validate(const eskf_config_t *cfg)
               eskf_pos(cfg->range_incidence_max_rad) && (cfg->range_incidence_max_rad < 1.5) &&
               eskf_pos(cfg->gate_chi2) && eskf_pos(cfg->max_age_s) && (cfg->exclude_after > 0u) &&
               (cfg->readmit_after > 0u) && (cfg->stuck_after > 1u) && eskf_nonneg(cfg->stuck_tol) &&
-              eskf_nonneg(cfg->stuck_change_sigma);
+              eskf_nonneg(cfg->stuck_change_sigma) && (cfg->vel_jump_beams >= 2u) && eskf_pos(cfg->vel_jump_gain);
     for (size_t i = 0u; i < ESKF_BEAMS; i++) {
         ok = ok && eskf_unit_ok(cfg->beam_b[i]);
     }
@@ -274,7 +276,7 @@ bool eskf_propagate(const eskf_config_t *cfg, eskf_state_t *st, double t_s, vec3
     ins_aux_t aux;
     icfg.gm_m3ps2 = cfg->gm_m3ps2;
     icfg.dt_max_s = cfg->dt_max_s;
-    st->status &= ~(ESKF_FS_IMU_HELD | ESKF_FS_TIME);
+    st->status &= ~(ESKF_FS_IMU_HELD | ESKF_FS_TIME | ESKF_FS_VEL_WIDENED);
     if (imu_ok) {
         st->dv_hold_b_mps = dv_b_mps;
         st->dth_hold_b_rad = dtheta_b_rad;
@@ -612,15 +614,37 @@ bool eskf_update_star(const eskf_config_t *cfg, eskf_state_t *st, quat_t q_meas,
     return fused;
 }
 
+void eskf_update_beams(const eskf_config_t *cfg, eskf_state_t *st, const eskf_scalar_t m[ESKF_BEAMS])
+{
+    uint32_t n_gated = 0u;
+    double y2_max = 0.0;
+    for (uint32_t i = 0u; i < ESKF_BEAMS; i++) {
+        const eskf_channel_t *ch = &st->ch[ESKF_CH_BEAM0 + i];
+        (void)eskf_update_beam(cfg, st, i, &m[i]);
+        if (((ch->status & ESKF_CS_GATED) != 0u) && (!ch->excluded)) {
+            n_gated += 1u;
+            y2_max = fmax(y2_max, ch->innov[0] * ch->innov[0]);
+        }
+    }
+    /* Several beams outside the gate together: the beams agree, the prediction is what is wrong (a
+     * velocity step the IMU plausibility check let through, a long outage). The velocity variance is
+     * widened so that the next step's beams correct it instead of being excluded one by one. */
+    if (n_gated >= cfg->vel_jump_beams) {
+        for (size_t i = 0u; i < 3u; i++) {
+            st->p.a[ESKF_IV + i][ESKF_IV + i] += cfg->vel_jump_gain * y2_max;
+        }
+        st->status |= ESKF_FS_VEL_WIDENED;
+        st->n_vel_widened += 1u;
+    }
+}
+
 bool eskf_step(const eskf_config_t *cfg, eskf_state_t *st, const eskf_input_t *in)
 {
     const bool ok = eskf_propagate(cfg, st, in->t_s, in->dv_b_mps, in->dtheta_b_rad, in->imu_valid);
     if (ok) {
         (void)eskf_update_star(cfg, st, in->star_q_mci_b, in->star_t_s, in->star_valid);
         (void)eskf_update_range(cfg, st, &in->range);
-        for (uint32_t i = 0u; i < ESKF_BEAMS; i++) {
-            (void)eskf_update_beam(cfg, st, i, &in->beam[i]);
-        }
+        eskf_update_beams(cfg, st, in->beam);
         if (!eskf_cov_ok(&st->p)) {
             st->status |= ESKF_FS_COV_BAD;
         }
@@ -638,6 +662,7 @@ void eskf_hk(const eskf_state_t *st, eskf_hk_t *hk)
     hk->n_imu_held = st->n_imu_held;
     hk->n_time_refused = st->n_time_refused;
     hk->n_resets = st->n_resets;
+    hk->n_vel_widened = st->n_vel_widened;
     for (size_t c = 0u; c < ESKF_CHANNELS; c++) {
         hk->ch[c] = st->ch[c];
     }

@@ -147,9 +147,7 @@ void nav_filter_step(const nav_filter_config_t *cfg, double gm_m3ps2, double dat
             r_prop = st->kf.nom.r_mci_m;
             (void)eskf_update_star(&ecfg, &st->kf, in.star_q_mci_b, in.star_t_s, in.star_valid);
             (void)eskf_update_range(&ecfg, &st->kf, &in.range);
-            for (uint32_t i = 0u; i < ESKF_BEAMS; i++) {
-                (void)eskf_update_beam(&ecfg, &st->kf, i, &in.beam[i]);
-            }
+            eskf_update_beams(&ecfg, &st->kf, in.beam);
             st->kf.status |= cov_diag_ok(&st->kf.p) ? 0u : ESKF_FS_COV_BAD;
         }
         st->n_refused += ok ? 0u : 1u;

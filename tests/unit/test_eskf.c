@@ -2,12 +2,13 @@
  * Unit tests of fsw/eskf: measurement Jacobians against central differences, gating, stale and
  * out-of-order refusal, exclusion of a lying range sensor and of a stuck beam with re-admission,
  * a full simulated powered descent (errors inside 3 sigma, NEES in its chi-square band, the
- * covariance symmetric and positive definite at the end), reset mid-run.
+ * covariance symmetric and positive definite at the end), reset mid-run, and the fault cases of
+ * issue 12 (range dropout 10 s, a lost beam, star outage 30 s, IMU spike, lying range 50 m step).
  *
  * The truth generator is the test's own: a point mass with thrust along the body +z axis,
  * attitude slewed toward the commanded thrust direction at a limited rate, integrated by RK4 with
  * the analytic attitude inside each step; IMU, star tracker, range and velocimeter measurements
- * with the errors of NAVSPEC.md drawn from a seeded Gaussian generator.
+ * with the errors of docs/sensors.md (per-beam velocimeter scale factors included) drawn from a seeded Gaussian generator.
  */
 #include "test_util.h"
 
@@ -130,7 +131,7 @@ static double t_slant(vec3_t r, vec3_t u)
     return (disc > 0 && b < 0) ? (-b - sqrt(disc)) : INFINITY;
 }
 
-/* One step of truth and the sensors' measurements at its end, per NAVSPEC. */
+/* One step of truth and the sensors' measurements at its end, per docs/sensors.md. */
 static void t_step(truth_t *t, const eskf_config_t *c, vec3_t a_cmd_mci, eskf_input_t *in)
 {
     const double f = fmin(tu_norm(a_cmd_mci), 6.0);
@@ -189,7 +190,7 @@ static eskf_config_t test_cfg(void)
     return c;
 }
 
-/* Uplinked state: the truth with an error drawn from the NAVSPEC covariance (30 m, 0.03 m/s). */
+/* Uplinked state: the truth with an error drawn from the docs/sensors.md covariance (30 m, 0.03 m/s). */
 static eskf_init_t make_init(truth_t *t, const eskf_config_t *c)
 {
     eskf_init_t in;
@@ -388,7 +389,7 @@ static void test_jacobian_beam(void **s)
     for (size_t i = 0; i < ESKF_BEAMS; i++) { /* the other beams' scale factors do not enter */
         assert_true((i == 1u) || (hs[ESKF_ISV + i] == 0.0));
     }
-    /* NAVSPEC sign: positive when moving along the beam, relative to the rotating ground */
+    /* docs/sensors.md sign: positive when moving along the beam, relative to the rotating ground */
     c.omega_moon_radps = 2.6617e-6;
     ins_state_t still = n;
     const vec3_t w = {0, 0, c.omega_moon_radps};
@@ -653,6 +654,174 @@ static void test_all_sensors_step(void **st)
     assert_true(cost_probe_propagate(&s));
 }
 
+
+/* ------------------------------------------------------------------ the fault cases of issue 12 */
+/* Each fault on the terminal descent bench, with its expected outcome: excluded or refused where it
+ * lies, visible in the housekeeping counters, the estimate's errors bounded by its own sigmas. */
+
+/* |estimate - truth| < k sigma on every position, velocity, attitude and beam scale component. */
+static void assert_errors_within(const sim_t *s, double k)
+{
+    double e[MAT_N];
+    err_state(&s->st, &s->t, e);
+    for (size_t i = 0; i < MAT_N; i++) {
+        if ((i < ESKF_IBA) || (i >= ESKF_ISV)) {
+            assert_true(fabs(e[i]) < k * sqrt(s->st.p.a[i][i]));
+        }
+    }
+}
+
+static double vel_err(const sim_t *s) { return tu_norm(vec3_sub(s->st.nom.v_mci_mps, s->t.v)); }
+
+static void test_fault_range_dropout_10s(void **st)
+{
+    (void)st;
+    sim_t s;
+    sim_terminal(&s, 21u);
+    sim_run(&s, 500);
+    const eskf_channel_t *rc = &s.st.ch[ESKF_CH_RANGE];
+    const uint32_t fused0 = rc->n_fused;
+    const double sig0 = alt_sigma(&s);
+    for (int i = 0; i < 500; i++) { /* no range for 10 s: the measurement is absent, not refused */
+        sim_measure(&s);
+        s.in.range.valid = false;
+        assert_true(eskf_step(&s.c, &s.st, &s.in));
+        assert_int_equal(rc->status, 0u);
+        assert_errors_within(&s, 4.0);
+    }
+    eskf_hk_t hk;
+    eskf_hk(&s.st, &hk);
+    assert_int_equal(hk.ch[ESKF_CH_RANGE].n_fused, fused0); /* visible: the count stood still */
+    assert_int_equal(hk.ch[ESKF_CH_RANGE].n_gated, 0);
+    assert_int_equal(hk.ch[ESKF_CH_RANGE].n_exclusions, 0);
+    /* the altitude drifts on the velocimeter-aided inertial solution: its sigma grows, and bounds it */
+    assert_true(alt_sigma(&s) > sig0);
+    assert_true(alt_sigma(&s) < 1.0);
+    sim_run(&s, 1); /* back: fused at once (no exclusion to recover from) */
+    assert_true((rc->status & ESKF_CS_FUSED) != 0u);
+    sim_run(&s, 50);
+    assert_true(fabs(alt_err(&s)) < 3.0 * alt_sigma(&s));
+}
+
+static void test_fault_velocimeter_beam_lost(void **st)
+{
+    (void)st;
+    sim_t s;
+    sim_terminal(&s, 22u);
+    sim_run(&s, 500);
+    const uint32_t fused2 = s.st.ch[ESKF_CH_BEAM0 + 2u].n_fused;
+    const uint32_t fused0 = s.st.ch[ESKF_CH_BEAM0].n_fused;
+    for (int i = 0; i < 1000; i++) { /* beam 2 lost (invalid) for the rest of the descent: 20 s */
+        sim_measure(&s);
+        s.in.beam[2].valid = false;
+        assert_true(eskf_step(&s.c, &s.st, &s.in));
+        assert_errors_within(&s, 4.0);
+    }
+    eskf_hk_t hk;
+    eskf_hk(&s.st, &hk);
+    assert_int_equal(hk.ch[ESKF_CH_BEAM0 + 2u].n_fused, fused2);
+    assert_int_equal(hk.ch[ESKF_CH_BEAM0 + 2u].status, 0u);
+    assert_int_equal(hk.ch[ESKF_CH_BEAM0].n_fused, fused0 + 1000u); /* the other three carry on */
+    for (size_t c = 0; c < ESKF_CHANNELS; c++) {
+        assert_int_equal(hk.ch[c].n_exclusions, 0);
+    }
+    /* three beams still see the whole velocity: the error stays at the centimetre per second level */
+    assert_true(vel_err(&s) < 0.03);
+    assert_true(sqrt(hk.p_diag[ESKF_IV] + hk.p_diag[ESKF_IV + 1u] + hk.p_diag[ESKF_IV + 2u]) < 0.03);
+}
+
+static void test_fault_star_outage_30s(void **st)
+{
+    (void)st;
+    sim_t s;
+    sim_terminal(&s, 23u);
+    sim_run(&s, 300);
+    const eskf_channel_t *sc = &s.st.ch[ESKF_CH_STAR];
+    const uint32_t fused0 = sc->n_fused;
+    const double sth0 = sqrt(s.st.p.a[ESKF_ITH][ESKF_ITH]);
+    for (int i = 0; i < 1500; i++) { /* no star tracker for 30 s: the gyros hold the attitude */
+        sim_measure(&s);
+        s.in.star_valid = false;
+        assert_true(eskf_step(&s.c, &s.st, &s.in));
+        assert_errors_within(&s, 4.0);
+    }
+    assert_int_equal(sc->n_fused, fused0);
+    const double sth = sqrt(s.st.p.a[ESKF_ITH][ESKF_ITH]);
+    assert_true(sth > sth0);
+    assert_true(sth < 1e-4); /* ARW and gyro bias over 30 s: a few arcsec more */
+    int back = -1;
+    for (int i = 0; i < 20 && back < 0; i++) { /* the next 5 Hz sample is fused, not gated */
+        sim_run(&s, 1);
+        back = ((sc->status & ESKF_CS_FUSED) != 0u) ? i : -1;
+    }
+    assert_true(back >= 0);
+    assert_int_equal(sc->n_gated, 0);
+    assert_int_equal(sc->n_exclusions, 0);
+}
+
+static void test_fault_imu_spike(void **st)
+{
+    (void)st;
+    sim_t s;
+    sim_terminal(&s, 24u);
+    sim_run(&s, 500);
+    /* an implausible spike (5 m/s in one 20 ms sample): refused, the previous sample is held */
+    sim_measure(&s);
+    s.in.dv_b_mps.x += 5.0;
+    assert_true(eskf_step(&s.c, &s.st, &s.in));
+    assert_true((s.st.status & ESKF_FS_IMU_HELD) != 0u);
+    assert_int_equal(s.st.n_imu_held, 1);
+    assert_true(vel_err(&s) < 0.05);
+    sim_run(&s, 1);
+    assert_true((s.st.status & ESKF_FS_IMU_HELD) == 0u);
+    /* a plausible spike (0.45 m/s along the thrust axis, under the 0.5 m/s check): integrated; every
+     * beam sees it at once, outside its gate, so the velocity covariance is widened (housekeeping:
+     * ESKF_FS_VEL_WIDENED, n_vel_widened) and the next step's beams correct it, none excluded */
+    sim_measure(&s);
+    s.in.dv_b_mps.z += 0.45;
+    assert_true(eskf_step(&s.c, &s.st, &s.in));
+    assert_int_equal(s.st.n_imu_held, 1);
+    assert_true((s.st.status & ESKF_FS_VEL_WIDENED) != 0u);
+    assert_int_equal(s.st.n_vel_widened, 1);
+    assert_true(vel_err(&s) > 0.3);
+    sim_run(&s, 5);
+    assert_true(vel_err(&s) < 0.2); /* a tenth of a second later: less than half the step */
+    sim_run(&s, 495);
+    assert_true(vel_err(&s) < 0.03); /* 10 s later */
+    assert_int_equal(s.st.n_vel_widened, 1);
+    assert_errors_within(&s, 4.0);
+    for (size_t c = 0; c < ESKF_CHANNELS; c++) {
+        assert_int_equal(s.st.ch[c].n_exclusions, 0);
+    }
+}
+
+static void test_fault_lying_range_50m_step(void **st)
+{
+    (void)st;
+    sim_t s;
+    sim_terminal(&s, 25u);
+    sim_run(&s, 500);
+    const eskf_channel_t *rc = &s.st.ch[ESKF_CH_RANGE];
+    const uint32_t fused0 = rc->n_fused;
+    for (int i = 0; i < 1500; i++) { /* from now on it reads 50 m long, to the end (30 s) */
+        sim_measure(&s);
+        s.in.range.value += 50.0;
+        assert_true(eskf_step(&s.c, &s.st, &s.in));
+        if (i >= (int)s.c.exclude_after) {
+            assert_true((rc->status & ESKF_CS_EXCLUDED) != 0u);
+        }
+        assert_true(fabs(alt_err(&s)) < 1.0);
+        assert_errors_within(&s, 4.0);
+    }
+    eskf_hk_t hk;
+    eskf_hk(&s.st, &hk);
+    assert_int_equal(hk.ch[ESKF_CH_RANGE].n_fused, fused0);     /* never fused */
+    assert_int_equal(hk.ch[ESKF_CH_RANGE].n_exclusions, 1);     /* excluded once, */
+    assert_int_equal(hk.ch[ESKF_CH_RANGE].n_readmits, 0);       /* never re-admitted */
+    assert_int_equal(hk.ch[ESKF_CH_RANGE].n_gated, 1500u);
+    assert_true(hk.ch[ESKF_CH_RANGE].excluded);
+}
+
 /* ------------------------------------------------------------------ a full powered descent */
 #define DESCENT_S 600.0
 
@@ -850,10 +1019,10 @@ static void test_config_every_field_checked(void **st)
                           &b.ba_rw_mps2_rts, &b.bg_rw_radps_rts, &b.ba_sigma0_mps2, &b.bg_sigma0_radps,
                           &b.imu_dv_max_mps, &b.imu_dth_max_rad, &b.star_sigma_rad, &b.range_sigma_m,
                           &b.range_max_m, &b.range_incidence_max_rad, &b.vel_sigma_mps, &b.gate_chi2,
-                          &b.max_age_s};
+                          &b.max_age_s, &b.vel_scale_sigma_frac, &b.vel_jump_gain};
     double *must_nonneg[] = {&b.accel_sf_frac, &b.accel_sf_tau_s, &b.range_sigma_frac, &b.range_bias_sigma_m,
                              &b.terrain_sigma_m, &b.terrain_sigma_frac, &b.range_min_m, &b.vel_sigma_frac,
-                             &b.vel_scale_sigma_frac, &b.stuck_tol, &b.stuck_change_sigma, &b.omega_moon_radps};
+                             &b.stuck_tol, &b.stuck_change_sigma, &b.omega_moon_radps};
     for (size_t i = 0; i < sizeof must_pos / sizeof must_pos[0]; i++) {
         const double keep = *must_pos[i];
         *must_pos[i] = NAN;
@@ -881,6 +1050,9 @@ static void test_config_every_field_checked(void **st)
     assert_false(eskf_config_validate(&b));
     b = c;
     b.stuck_after = 1;
+    assert_false(eskf_config_validate(&b));
+    b = c;
+    b.vel_jump_beams = 1; /* one beam alone must not widen the velocity (a lying beam is excluded) */
     assert_false(eskf_config_validate(&b));
 }
 
@@ -954,6 +1126,11 @@ int main(void)
         cmocka_unit_test(test_gating_outlier_and_rim),
         cmocka_unit_test(test_range_step_excluded_and_readmitted),
         cmocka_unit_test(test_stuck_beam_excluded_and_readmitted),
+        cmocka_unit_test(test_fault_range_dropout_10s),
+        cmocka_unit_test(test_fault_velocimeter_beam_lost),
+        cmocka_unit_test(test_fault_star_outage_30s),
+        cmocka_unit_test(test_fault_imu_spike),
+        cmocka_unit_test(test_fault_lying_range_50m_step),
         cmocka_unit_test(test_stale_and_out_of_order),
         cmocka_unit_test(test_all_sensors_step),
         cmocka_unit_test(test_config_and_init_refusals),

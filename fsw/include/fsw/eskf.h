@@ -1,7 +1,8 @@
 /**
  * @file eskf.h
  * @brief Error-state Kalman filter of the descent navigation: strapdown INS (fsw/ins.h) corrected
- *        by the star tracker, the laser range sensor and the velocimeter beams (NAVSPEC.md).
+ *        by the star tracker, the laser range sensor and the velocimeter beams (docs/sensors.md,
+ *        conventions restated in docs/navigation.md).
  *
  * State. The nominal state is the INS's (r, v, q_mci_b, b_a, b_g). The filter estimates the
  * 15-element error  dx = [dr_mci(3) dv_mci(3) dtheta_mci(3) db_a_b(3) db_g_b(3)]  with
@@ -92,10 +93,11 @@
 #define ESKF_FS_IMU_HELD ((uint32_t)0x02u) /**< the last IMU sample was invalid: the previous one was used */
 #define ESKF_FS_TIME ((uint32_t)0x04u)     /**< the last step was refused (time not after the filter's) */
 #define ESKF_FS_COV_BAD ((uint32_t)0x08u)  /**< the covariance diagonal was not positive and finite */
+#define ESKF_FS_VEL_WIDENED ((uint32_t)0x10u) /**< this step vel_jump_beams beams were gated together: P_vv widened */
 
 typedef struct {
-    double gm_m3ps2;          /**< [m^3/s^2] 4.9028e12 (NAVSPEC) */
-    double omega_moon_radps;  /**< [rad/s] Moon rotation about MCI z (NAVSPEC 2.6617e-6; 0 allowed) */
+    double gm_m3ps2;          /**< [m^3/s^2] 4.9028e12 (docs/sensors.md) */
+    double omega_moon_radps;  /**< [rad/s] Moon rotation about MCI z (docs/sensors.md 2.6617e-6; 0 allowed) */
     double datum_radius_m;    /**< [m] range datum: Moon radius 1737013 + site elevation */
     double dt_max_s;          /**< [s] longest IMU step integrated */
     double vrw_mps_rts;       /**< [m/s/sqrt(s)] velocity random walk */
@@ -129,6 +131,8 @@ typedef struct {
     uint32_t stuck_after;        /**< repeats of one value that make a channel stuck */
     double stuck_tol;            /**< [m or m/s] a change at most this is a repeat */
     double stuck_change_sigma;   /**< [-] predicted change, in sigmas, that a repeat contradicts */
+    uint32_t vel_jump_beams;     /**< admitted beams gated in one step that widen the velocity covariance */
+    double vel_jump_gain;        /**< [-] the widening: gain x (largest of their innovations)^2 per axis */
 } eskf_config_t;
 
 /** One scalar measurement with its time of validity. */
@@ -138,7 +142,7 @@ typedef struct {
     bool valid;
 } eskf_scalar_t;
 
-/** The sensors of one flight step (NAVSPEC). */
+/** The sensors of one flight step (docs/sensors.md). */
 typedef struct {
     double t_s;             /**< [s] end of the IMU interval, the step's time */
     vec3_t dv_b_mps;        /**< [m/s] IMU delta-v over (t_prev, t_s], body */
@@ -197,6 +201,7 @@ typedef struct {
     uint32_t n_imu_held;
     uint32_t n_time_refused;
     uint32_t n_resets;
+    uint32_t n_vel_widened;  /**< steps whose beams widened the velocity covariance */
 } eskf_state_t;
 
 /** Housekeeping: the estimate, the covariance diagonal and every channel's record. */
@@ -207,6 +212,7 @@ typedef struct {
     uint32_t n_imu_held;
     uint32_t n_time_refused;
     uint32_t n_resets;
+    uint32_t n_vel_widened;
     eskf_channel_t ch[ESKF_CHANNELS];
 } eskf_hk_t;
 
@@ -225,6 +231,9 @@ bool eskf_propagate(const eskf_config_t *cfg, eskf_state_t *st, double t_s, vec3
 bool eskf_update_star(const eskf_config_t *cfg, eskf_state_t *st, quat_t q_meas, double t_s, bool valid);
 bool eskf_update_range(const eskf_config_t *cfg, eskf_state_t *st, const eskf_scalar_t *m);
 bool eskf_update_beam(const eskf_config_t *cfg, eskf_state_t *st, uint32_t beam, const eskf_scalar_t *m);
+/** The beams of one step in turn; when vel_jump_beams admitted beams are gated together the
+ *  velocity covariance is widened (ESKF_FS_VEL_WIDENED, n_vel_widened) for the next step. */
+void eskf_update_beams(const eskf_config_t *cfg, eskf_state_t *st, const eskf_scalar_t m[ESKF_BEAMS]);
 /** One flight step: propagate, then star, range, beams. False when the propagation was refused. */
 bool eskf_step(const eskf_config_t *cfg, eskf_state_t *st, const eskf_input_t *in);
 void eskf_hk(const eskf_state_t *st, eskf_hk_t *hk);

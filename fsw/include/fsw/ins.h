@@ -1,11 +1,12 @@
 /**
  * @file ins.h
  * @brief Strapdown inertial propagation of the nominal state (position, velocity, attitude in
- *        MCI) from the IMU's delta-v and delta-angle of one flight step (NAVSPEC.md).
+ *        MCI) from the IMU's delta-v and delta-angle of one flight step (docs/sensors.md,
+ *        conventions restated in docs/navigation.md).
  *
  * Per step of dt (50 Hz), with the estimated biases removed first:
  *   dtheta = dtheta_b - b_g dt,  dv = dv_b - b_a dt;
- *   q+ = q (x) exp(dtheta)             (one rotation per step; coning is the plant's, NAVSPEC)
+ *   q+ = q (x) exp(dtheta)             (one rotation per step; coning: none within the plant's step, docs/sensors.md)
  *   dv_mci = q+ dv conj(q+)            (specific force at the attitude at the END of the interval:
  *                                       the plant turns its thrust axis at the start of each step and
  *                                       holds it, so the thrust of (t_{k-1}, t_k] is along q(t_k);
@@ -28,7 +29,7 @@
 #include "fsw/vec3.h"
 
 typedef struct {
-    double gm_m3ps2; /**< [m^3/s^2] lunar GM, 4.9028e12 (NAVSPEC; as the flight config) */
+    double gm_m3ps2; /**< [m^3/s^2] lunar GM, 4.9028e12 (docs/sensors.md; as the flight config) */
     double dt_max_s; /**< [s] longest step accepted (a larger gap is refused, not integrated) */
 } ins_config_t;
 

@@ -40,7 +40,7 @@
 #define FSW_VEL_BEAMS 4u   /**< velocimeter beams (= ESKF_BEAMS) */
 
 /**
- * The raw measurements of one step (docs/sensors.md, NAVSPEC.md): each group with its time of
+ * The raw measurements of one step (docs/sensors.md): each group with its time of
  * validity and its valid flag. The flight app's boundary clears the flag of a group whose value or
  * time tag is not finite, out of its plausible range or stale (fsw/app/boundary.c).
  */
