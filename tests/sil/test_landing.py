@@ -13,7 +13,7 @@ from conftest import ROOT, run_land
 from tools import fswdefs, land_runner
 
 PHASES = fswdefs.flight_phase_names()  # main_braking ... free_fall, from fsw/include/fsw/phase.h
-SCENARIOS = ["sil/scenarios/default.toml", "sil/scenarios/west_light.toml"]
+SCENARIOS = ["sil/scenarios/default.toml", "sil/scenarios/west_light.toml", "sil/scenarios/craters.toml"]
 
 # Every gate of the brief (../shared/docs/brief.md, "The six phases and their gates") with the
 # project's tolerance (docs/architecture.md), written here independently of the monitor
@@ -35,14 +35,16 @@ BRIEF_GATES = {
     "touchdown.tilt": (0.0, 2.0, "deg"),
 }
 
-# The measured landing (build/bin/land on branch nav-wiring, issue 12: the flight software navigates
-# with its own filter from the raw sensors; before, at commit 6671d7b, on the plant's truth plus
+# The measured landing (build/bin/land on branch nav-consistency, issue 12: the filter estimates the
+# velocimeter beams' scale factors, docs/navigation.md; on branch nav-wiring 1161.256 kg / 514.306 s
+# and 1111.942 kg / 496.404 s, craters missing a gate; at commit 6671d7b, on the plant's truth plus
 # noise: 1161.244 kg / 514.055 s and 1111.984 kg / 496.235 s):
 # fuel [kg] and duration [s]. The landings are deterministic and, by the project's rule, stay
 # bit-identical unless a behaviour change is deliberate and named; so the bounds are tight (0.5 kg,
 # 0.04 %; 0.5 s) and a change of guidance that moves them must update these numbers with its new
 # measurement, instead of passing unnoticed inside a wide band.
-MEASURED = {"sil/scenarios/default.toml": (1161.256, 514.306), "sil/scenarios/west_light.toml": (1111.942, 496.404)}
+MEASURED = {"sil/scenarios/default.toml": (1161.268, 514.301), "sil/scenarios/west_light.toml": (1111.940, 496.406),
+            "sil/scenarios/craters.toml": (1159.362, 515.005)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 
@@ -126,7 +128,9 @@ def test_report_schema(landing):
 
 def test_fast_and_fuel_as_measured(landing):
     name, _, report, _ = landing
-    assert report["wall_time_s"] < 1.0, "the in-process landing must take well under a second"
+    # craters: the range and velocimeter ray casts on its terrain cost ~0.35 ms per step (docs/sensors.md)
+    limit_s = 30.0 if name.endswith("craters.toml") else 1.0
+    assert report["wall_time_s"] < limit_s, f"the in-process landing must take well under {limit_s:g} s"
     fuel, dur = MEASURED[name]
     assert report["fuel_kg"] == pytest.approx(fuel, abs=FUEL_TOL_KG), f"{name}: fuel moved from the measured {fuel} kg"
     assert report["duration_s"] == pytest.approx(dur, abs=TIME_TOL_S), f"{name}: duration moved from {dur} s"
