@@ -214,8 +214,9 @@ SUCCESS_FLOOR = 1.0
 
 
 @pytest.mark.xfail(strict=True, reason="issue 12, measured on the filter: 48/50 (craters seed 779833627 "
-                   "fine_avoidance.horizontal_speed_at_30m 0.175 m/s; craters seed 4238821527 main_braking.speed_at_3km "
-                   "58.45 m/s); the Monte Carlo does not yet draw the uplink error per run (uplink.seed)")
+                   "fine_avoidance.horizontal_speed_at_30m 0.110 m/s, 0.175 before the beam scale states; "
+                   "craters seed 4238821527 main_braking.speed_at_3km 58.45 m/s); the Monte Carlo does not yet "
+                   "draw the uplink error per run (uplink.seed)")
 def test_short_campaign_meets_the_success_floor(short_campaign):
     _, s, records = short_campaign
     sc = s["success"]

@@ -5,10 +5,12 @@
  *        conventions restated in docs/navigation.md).
  *
  * State. The nominal state is the INS's (r, v, q_mci_b, b_a, b_g). The filter estimates the
- * 15-element error  dx = [dr_mci(3) dv_mci(3) dtheta_mci(3) db_a_b(3) db_g_b(3)]  with
+ * 19-element error  dx = [dr_mci(3) dv_mci(3) dtheta_mci(3) db_a_b(3) db_g_b(3) ds(4)]  with
  *   r = r^ + dr, v = v^ + dv, q = exp(dtheta) (x) q^ (attitude error in MCI, "global"),
- *   b_a = b_a^ + db_a, b_g = b_g^ + db_g.
- * Why these 15 and no more: position and velocity are what guidance needs; the attitude error
+ *   b_a = b_a^ + db_a, b_g = b_g^ + db_g, s = s^ + ds (the velocimeter beams' scale factors,
+ *   eskf_state_t.vel_sf: turn-on constants; fused as white noise they averaged down over 4 beams
+ *   at 50 Hz and made the filter overconfident in the horizontal velocity, docs/navigation.md).
+ * Why these and no more: position and velocity are what guidance needs; the attitude error
  * couples the thrust (a few m/s^2) into velocity (10 arcsec of tilt is 1.5e-4 m/s^2); the biases
  * are the errors of a navigation-grade IMU that grow without bound when not estimated (50 ug of
  * accelerometer bias is 90 m of position after 600 s). Left out, and why: accelerometer scale
@@ -16,7 +18,7 @@
  * noise, accel_sf_frac, because they are not separable from the bias over one descent with a
  * nearly constant thrust), gyro scale factor (body rates are small: slews of a few deg/s),
  * range sensor bias (unobservable against the terrain datum: a variance, range_bias_sigma_m),
- * velocimeter scale factor (a variance, vel_scale_sigma_frac), the terrain height (a variance
+ * the terrain height (a variance
  * growing with the slant range, see below), the lunar gravity field beyond the central term.
  * With the attitude error in MCI, its dynamics are d(dtheta)/dt = -C db_g: the transition
  * matrix is sparse (five 3x3 blocks besides the identity), which the propagation exploits.
@@ -41,8 +43,9 @@
  *     (terrain_sigma_m + terrain_sigma_frac rho) / cos(incidence): a rim or a slope under a
  *     grazing beam is a large range error, so it is weighted down, and refused past
  *     range_incidence_max_rad.
- *   velocimeter beam i: m = e.(v - w x r), e = C e_b[i], w = (0, 0, omega_moon);
- *     H_r = (w x e)^T, H_v = e^T, H_theta = (e x (v - w x r))^T.
+ *   velocimeter beam i: m = (1 + s_i) e.(v - w x r), e = C e_b[i], w = (0, 0, omega_moon);
+ *     H_r = (1 + s_i) (w x e)^T, H_v = (1 + s_i) e^T, H_theta = (1 + s_i) (e x (v - w x r))^T,
+ *     H_s_i = e.(v - w x r).
  * Every scalar is gated: NIS = y^2 / s > gate_chi2 is refused. A channel refused exclude_after
  * times in a row, or whose value repeats (|dz| <= stuck_tol) stuck_after times while its
  * prediction moves by more than stuck_change_sigma sigmas, is excluded; it is re-admitted after
