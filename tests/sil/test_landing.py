@@ -13,7 +13,7 @@ from conftest import ROOT, run_land
 from tools import fswdefs, land_runner
 
 PHASES = fswdefs.flight_phase_names()  # main_braking ... free_fall, from fsw/include/fsw/phase.h
-SCENARIOS = ["sil/scenarios/default.toml", "sil/scenarios/west_light.toml"]
+SCENARIOS = ["sil/scenarios/default.toml", "sil/scenarios/west_light.toml", "sil/scenarios/craters.toml"]
 
 # Every gate of the brief (../shared/docs/brief.md, "The six phases and their gates") with the
 # project's tolerance (docs/architecture.md), written here independently of the monitor
@@ -46,8 +46,10 @@ BRIEF_GATES = {
 # measurement, instead of passing unnoticed inside a wide band.
 # Named behaviour changes: issue 13 section 3 (quintic descent law by default), issue 12 section 3
 # (the rotating Moon, 2.6617e-6 rad/s in plant and fsw; rotation_rate_radps = 0 reproduces the former
-# landings bit for bit). MEASURED: the merged main's landings.
-MEASURED = {"sil/scenarios/default.toml": (1172.485, 533.027), "sil/scenarios/west_light.toml": (1121.910, 514.775)}
+# landings bit for bit). issue 12: the filter estimates the velocimeter beams'
+# scale factors (docs/navigation.md). MEASURED: the merged main's landings.
+MEASURED = {"sil/scenarios/default.toml": (1172.574, 533.149), "sil/scenarios/west_light.toml": (1122.020, 514.969),
+            "sil/scenarios/craters.toml": (1173.593, 535.944)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 
@@ -136,7 +138,9 @@ def test_report_schema(landing):
 
 def test_fast_and_fuel_as_measured(landing):
     name, _, report, _ = landing
-    assert report["wall_time_s"] < 1.0, "the in-process landing must take well under a second"
+    # craters: the range and velocimeter ray casts on its terrain cost ~0.35 ms per step (docs/sensors.md)
+    limit_s = 30.0 if name.endswith("craters.toml") else 1.0
+    assert report["wall_time_s"] < limit_s, f"the in-process landing must take well under {limit_s:g} s"
     fuel, dur = MEASURED[name]
     assert report["fuel_kg"] == pytest.approx(fuel, abs=FUEL_TOL_KG), f"{name}: fuel moved from the measured {fuel} kg"
     assert report["duration_s"] == pytest.approx(dur, abs=TIME_TOL_S), f"{name}: duration moved from {dur} s"

@@ -1,13 +1,16 @@
 /**
  * @file eskf.h
  * @brief Error-state Kalman filter of the descent navigation: strapdown INS (fsw/ins.h) corrected
- *        by the star tracker, the laser range sensor and the velocimeter beams (NAVSPEC.md).
+ *        by the star tracker, the laser range sensor and the velocimeter beams (docs/sensors.md,
+ *        conventions restated in docs/navigation.md).
  *
  * State. The nominal state is the INS's (r, v, q_mci_b, b_a, b_g). The filter estimates the
- * 15-element error  dx = [dr_mci(3) dv_mci(3) dtheta_mci(3) db_a_b(3) db_g_b(3)]  with
+ * 19-element error  dx = [dr_mci(3) dv_mci(3) dtheta_mci(3) db_a_b(3) db_g_b(3) ds(4)]  with
  *   r = r^ + dr, v = v^ + dv, q = exp(dtheta) (x) q^ (attitude error in MCI, "global"),
- *   b_a = b_a^ + db_a, b_g = b_g^ + db_g.
- * Why these 15 and no more: position and velocity are what guidance needs; the attitude error
+ *   b_a = b_a^ + db_a, b_g = b_g^ + db_g, s = s^ + ds (the velocimeter beams' scale factors,
+ *   eskf_state_t.vel_sf: turn-on constants; fused as white noise they averaged down over 4 beams
+ *   at 50 Hz and made the filter overconfident in the horizontal velocity, docs/navigation.md).
+ * Why these and no more: position and velocity are what guidance needs; the attitude error
  * couples the thrust (a few m/s^2) into velocity (10 arcsec of tilt is 1.5e-4 m/s^2); the biases
  * are the errors of a navigation-grade IMU that grow without bound when not estimated (50 ug of
  * accelerometer bias is 90 m of position after 600 s). Left out, and why: accelerometer scale
@@ -15,7 +18,7 @@
  * noise, accel_sf_frac, because they are not separable from the bias over one descent with a
  * nearly constant thrust), gyro scale factor (body rates are small: slews of a few deg/s),
  * range sensor bias (unobservable against the terrain datum: a variance, range_bias_sigma_m),
- * velocimeter scale factor (a variance, vel_scale_sigma_frac), the terrain height (a variance
+ * the terrain height (a variance
  * growing with the slant range, see below), the lunar gravity field beyond the central term.
  * With the attitude error in MCI, its dynamics are d(dtheta)/dt = -C db_g: the transition
  * matrix is sparse (five 3x3 blocks besides the identity), which the propagation exploits.
@@ -40,8 +43,9 @@
  *     (terrain_sigma_m + terrain_sigma_frac rho) / cos(incidence): a rim or a slope under a
  *     grazing beam is a large range error, so it is weighted down, and refused past
  *     range_incidence_max_rad.
- *   velocimeter beam i: m = e.(v - w x r), e = C e_b[i], w = (0, 0, omega_moon);
- *     H_r = (w x e)^T, H_v = e^T, H_theta = (e x (v - w x r))^T.
+ *   velocimeter beam i: m = (1 + s_i) e.(v - w x r), e = C e_b[i], w = (0, 0, omega_moon);
+ *     H_r = (1 + s_i) (w x e)^T, H_v = (1 + s_i) e^T, H_theta = (1 + s_i) (e x (v - w x r))^T,
+ *     H_s_i = e.(v - w x r).
  * Every scalar is gated: NIS = y^2 / s > gate_chi2 is refused. A channel refused exclude_after
  * times in a row, or whose value repeats (|dz| <= stuck_tol) stuck_after times while its
  * prediction moves by more than stuck_change_sigma sigmas, is excluded; it is re-admitted after
@@ -67,6 +71,7 @@
 #define ESKF_ITH 6u
 #define ESKF_IBA 9u
 #define ESKF_IBG 12u
+#define ESKF_ISV 15u /**< velocimeter beam scale factors, one per beam (ESKF_BEAMS) */
 
 #define ESKF_BEAMS 4u
 /** Measurement channels: the star tracker, the range sensor, then the beams. */
@@ -91,10 +96,11 @@
 #define ESKF_FS_IMU_HELD ((uint32_t)0x02u) /**< the last IMU sample was invalid: the previous one was used */
 #define ESKF_FS_TIME ((uint32_t)0x04u)     /**< the last step was refused (time not after the filter's) */
 #define ESKF_FS_COV_BAD ((uint32_t)0x08u)  /**< the covariance diagonal was not positive and finite */
+#define ESKF_FS_VEL_WIDENED ((uint32_t)0x10u) /**< this step vel_jump_beams beams were gated together: P_vv widened */
 
 typedef struct {
-    double gm_m3ps2;          /**< [m^3/s^2] 4.9028e12 (NAVSPEC) */
-    double omega_moon_radps;  /**< [rad/s] Moon rotation about MCI z (NAVSPEC 2.6617e-6; 0 allowed) */
+    double gm_m3ps2;          /**< [m^3/s^2] 4.9028e12 (docs/sensors.md) */
+    double omega_moon_radps;  /**< [rad/s] Moon rotation about MCI z (docs/sensors.md 2.6617e-6; 0 allowed) */
     double datum_radius_m;    /**< [m] range datum: Moon radius 1737013 + site elevation */
     double dt_max_s;          /**< [s] longest IMU step integrated */
     double vrw_mps_rts;       /**< [m/s/sqrt(s)] velocity random walk */
@@ -120,7 +126,7 @@ typedef struct {
     vec3_t beam_b[ESKF_BEAMS];   /**< [-] unit velocimeter beams, body */
     double vel_sigma_mps;        /**< [m/s] beam noise, constant part */
     double vel_sigma_frac;       /**< [-] beam noise, part proportional to the measurement */
-    double vel_scale_sigma_frac; /**< [-] beam scale factor 1-sigma (not estimated) */
+    double vel_scale_sigma_frac; /**< [-] beam scale factor, turn-on 1-sigma (estimated: states ESKF_ISV..) */
     double gate_chi2;            /**< [-] NIS threshold per scalar */
     double max_age_s;            /**< [s] older measurements are stale */
     uint32_t exclude_after;      /**< consecutive refusals that exclude a channel */
@@ -128,6 +134,8 @@ typedef struct {
     uint32_t stuck_after;        /**< repeats of one value that make a channel stuck */
     double stuck_tol;            /**< [m or m/s] a change at most this is a repeat */
     double stuck_change_sigma;   /**< [-] predicted change, in sigmas, that a repeat contradicts */
+    uint32_t vel_jump_beams;     /**< admitted beams gated in one step that widen the velocity covariance */
+    double vel_jump_gain;        /**< [-] the widening: gain x (largest of their innovations)^2 per axis */
 } eskf_config_t;
 
 /** One scalar measurement with its time of validity. */
@@ -137,7 +145,7 @@ typedef struct {
     bool valid;
 } eskf_scalar_t;
 
-/** The sensors of one flight step (NAVSPEC). */
+/** The sensors of one flight step (docs/sensors.md). */
 typedef struct {
     double t_s;             /**< [s] end of the IMU interval, the step's time */
     vec3_t dv_b_mps;        /**< [m/s] IMU delta-v over (t_prev, t_s], body */
@@ -190,11 +198,13 @@ typedef struct {
     vec3_t a_mci_mps2;      /**< [m/s^2] last total acceleration (latency extrapolation) */
     vec3_t dv_hold_b_mps;   /**< last good IMU sample */
     vec3_t dth_hold_b_rad;
+    double vel_sf[ESKF_BEAMS]; /**< [-] estimated velocimeter scale factor of each beam */
     eskf_channel_t ch[ESKF_CHANNELS];
     uint32_t status;        /**< ESKF_FS_* */
     uint32_t n_imu_held;
     uint32_t n_time_refused;
     uint32_t n_resets;
+    uint32_t n_vel_widened;  /**< steps whose beams widened the velocity covariance */
 } eskf_state_t;
 
 /** Housekeeping: the estimate, the covariance diagonal and every channel's record. */
@@ -205,6 +215,7 @@ typedef struct {
     uint32_t n_imu_held;
     uint32_t n_time_refused;
     uint32_t n_resets;
+    uint32_t n_vel_widened;
     eskf_channel_t ch[ESKF_CHANNELS];
 } eskf_hk_t;
 
@@ -223,6 +234,9 @@ bool eskf_propagate(const eskf_config_t *cfg, eskf_state_t *st, double t_s, vec3
 bool eskf_update_star(const eskf_config_t *cfg, eskf_state_t *st, quat_t q_meas, double t_s, bool valid);
 bool eskf_update_range(const eskf_config_t *cfg, eskf_state_t *st, const eskf_scalar_t *m);
 bool eskf_update_beam(const eskf_config_t *cfg, eskf_state_t *st, uint32_t beam, const eskf_scalar_t *m);
+/** The beams of one step in turn; when vel_jump_beams admitted beams are gated together the
+ *  velocity covariance is widened (ESKF_FS_VEL_WIDENED, n_vel_widened) for the next step. */
+void eskf_update_beams(const eskf_config_t *cfg, eskf_state_t *st, const eskf_scalar_t m[ESKF_BEAMS]);
 /** One flight step: propagate, then star, range, beams. False when the propagation was refused. */
 bool eskf_step(const eskf_config_t *cfg, eskf_state_t *st, const eskf_input_t *in);
 void eskf_hk(const eskf_state_t *st, eskf_hk_t *hk);
@@ -233,6 +247,10 @@ void eskf_inject(ins_state_t *nom, const double dx[MAT_N]);
 bool eskf_h_range(const eskf_config_t *cfg, const ins_state_t *nom, double *rho_m, double *cos_inc, double h[MAT_N]);
 /** Beam model: predicted ground-relative velocity along e_b [m/s] and its Jacobian row. */
 void eskf_h_beam(const eskf_config_t *cfg, const ins_state_t *nom, vec3_t e_b, double *m_mps, double h[MAT_N]);
+/** Beam model with the beam's scale factor sf: (1 + sf) e.(v - w x r) and its Jacobian row (the
+ *  scale factor state of the beam included). */
+void eskf_h_beam_scaled(const eskf_config_t *cfg, const ins_state_t *nom, double sf, uint32_t beam, double *m_mps,
+                        double h[MAT_N]);
 /** Star residuals log(q_meas (x) conj(q^)) [rad] (the predicted value is 0, H picks dtheta). */
 vec3_t eskf_star_residual(const ins_state_t *nom, quat_t q_meas);
 
