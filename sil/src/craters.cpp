@@ -45,10 +45,16 @@ constexpr uint64_t kWaveSalt = 0x5107E5ULL;
 
 int64_t cell_index(double x_m, double cell_m) { return static_cast<int64_t>(std::floor(x_m / cell_m)); }
 
-/// Inverse CDF of N(>D) ~ D^-b truncated to [lo, hi): D for the uniform u in [0, 1).
-double power_law(double lo, double hi, double b, double u) {
-  const double a = std::pow(lo, -b), c = std::pow(hi, -b);
-  return std::pow(a - u * (a - c), -1.0 / b);
+/// Inverse CDF of N(>D) ~ D^-b truncated to [lo, hi): D for the uniform u in [0, 1), with
+/// a = lo^-b and c = hi^-b precomputed by the caller.
+double power_law_ac(double a, double c, double b, double u) { return std::pow(a - u * (a - c), -1.0 / b); }
+
+/// Slot of cell (k, ix, iy) in a direct-mapped cache of `slots` (a power of 2) entries.
+size_t cell_slot(int k, int64_t ix, int64_t iy, size_t slots) {
+  const uint64_t h = (static_cast<uint64_t>(ix) * 0x9E3779B97F4A7C15ULL) ^
+                     (static_cast<uint64_t>(iy) * 0xC2B2AE3D27D4EB4FULL) ^
+                     (static_cast<uint64_t>(k) * 0x165667B19E3779F9ULL);
+  return static_cast<size_t>((h ^ (h >> 29)) & (slots - 1));
 }
 
 /// Pixel index range [i0, i1] of positions p = p0 + i res within [lo, hi], clipped to [0, n-1].
@@ -73,6 +79,8 @@ CraterField::CraterField(const TerrainConfig& cfg, std::vector<Crater> extra_cra
   validate(cfg_);
   extent_inv3_ = std::pow(cfg_.ejecta_extent, -3.0);
   boulder_reach_m_ = 0.5 * cfg_.boulder_d_max_m;
+  boulder_pow_lo_ = std::pow(cfg_.boulder_d_min_m, -kBoulderSfdSlope);
+  boulder_pow_hi_ = std::pow(cfg_.boulder_d_max_m, -kBoulderSfdSlope);
   const bool any_boulders = cfg_.boulder_density_per_m2 > 0.0;
   double d = cfg_.crater_d_min_m;
   for (int k = 0; k < kMaxClasses && d < cfg_.crater_d_max_m && cfg_.crater_density_per_m2 > 0.0; ++k) {
@@ -91,6 +99,8 @@ CraterField::CraterField(const TerrainConfig& cfg, std::vector<Crater> extra_cra
                                " craters per grid cell (at most 60; lower the density or raise crater_d_min_m)");
     }
     classes_.push_back(c);
+    consts_.push_back({std::pow(c.d_lo_m, -cfg_.sfd_slope), std::pow(c.d_hi_m, -cfg_.sfd_slope),
+                       std::exp(-c.lambda_cell), hash_keys_head(cfg_.seed, static_cast<uint64_t>(k))});
     d = c.d_hi_m;
   }
   // Regional undulations (independent of the crater stream).
@@ -105,6 +115,7 @@ CraterField::CraterField(const TerrainConfig& cfg, std::vector<Crater> extra_cra
     waves_[w].phase = 2.0 * kPi * rng.uniform();
     waves_[w].amp_m = std::tan(cfg_.regional_slope_deg * kDeg) / k;
   }
+  blocks_.resize(classes_.size() * kBlockWays);
   // Mean level: the raw mean over the 2400 m square at the site (10 m samples) becomes 0.
   offset_m_ = 0.0;
   cv::Mat raw;
@@ -132,33 +143,46 @@ double CraterField::regional_m(double east_m, double north_m) const {
   return h;
 }
 
+void CraterField::size_crater(int k, int64_t ix, int64_t iy, int i, double ud, double uf, Crater* c) const {
+  const ClassConst& cc = consts_[static_cast<size_t>(k)];
+  const double fresh_min = cfg_.min_freshness;
+  c->diameter_m = power_law_ac(cc.pow_lo, cc.pow_hi, cfg_.sfd_slope, ud);
+  const double q = fresh_min + (1.0 - fresh_min) * uf;
+  c->depth_m = cfg_.depth_ratio * q * c->diameter_m;
+  c->rim_m = cfg_.rim_ratio * q * c->diameter_m;
+  c->boulders = uf >= kFreshWithBoulders && c->diameter_m >= cfg_.boulder_crater_min_d_m &&
+                cfg_.boulder_density_per_m2 > 0.0;
+  c->id = hash_keys(cfg_.seed ^ kBoulderSalt, static_cast<uint64_t>(k),
+                    hash_keys(static_cast<uint64_t>(ix), static_cast<uint64_t>(iy)), static_cast<uint64_t>(i));
+}
+
+template <class Fn>
+void CraterField::draw_cell(int k, int64_t ix, int64_t iy, Fn&& fn) const {
+  const SizeClass& sc = classes_[static_cast<size_t>(k)];
+  const ClassConst& cc = consts_[static_cast<size_t>(k)];
+  Rng rng(hash_keys_rest(cc.hash_head, static_cast<uint64_t>(ix), static_cast<uint64_t>(iy)));  // = hash_keys(seed, k, ix, iy)
+  const int count = rng.poisson_below(cc.poisson_limit, kMaxCratersPerCell);
+  for (int i = 0; i < count; ++i) {
+    const double ue = rng.uniform(), un = rng.uniform(), ud = rng.uniform(), uf = rng.uniform();
+    fn((static_cast<double>(ix) + ue) * sc.cell_m, (static_cast<double>(iy) + un) * sc.cell_m, i, ud, uf);
+  }
+}
+
 template <class Fn>
 void CraterField::for_each_crater(int k, double e0, double e1, double n0, double n1, Fn&& fn) const {
   const SizeClass& sc = classes_[static_cast<size_t>(k)];
   const int64_t ix0 = cell_index(e0, sc.cell_m), ix1 = cell_index(e1, sc.cell_m);
   const int64_t iy0 = cell_index(n0, sc.cell_m), iy1 = cell_index(n1, sc.cell_m);
-  const double limit = std::exp(-sc.lambda_cell);
-  const double fresh_min = cfg_.min_freshness;
   for (int64_t iy = iy0; iy <= iy1; ++iy) {
     for (int64_t ix = ix0; ix <= ix1; ++ix) {
-      Rng rng(hash_keys(cfg_.seed, static_cast<uint64_t>(k), static_cast<uint64_t>(ix), static_cast<uint64_t>(iy)));
-      const int count = rng.poisson_below(limit, kMaxCratersPerCell);
-      for (int i = 0; i < count; ++i) {
-        const double ue = rng.uniform(), un = rng.uniform(), ud = rng.uniform(), uf = rng.uniform();
+      draw_cell(k, ix, iy, [&](double east, double north, int i, double ud, double uf) {
+        if (east < e0 || east > e1 || north < n0 || north > n1) return;
         Crater c;
-        c.east_m = (static_cast<double>(ix) + ue) * sc.cell_m;
-        c.north_m = (static_cast<double>(iy) + un) * sc.cell_m;
-        if (c.east_m < e0 || c.east_m > e1 || c.north_m < n0 || c.north_m > n1) continue;
-        c.diameter_m = power_law(sc.d_lo_m, sc.d_hi_m, cfg_.sfd_slope, ud);
-        const double q = fresh_min + (1.0 - fresh_min) * uf;
-        c.depth_m = cfg_.depth_ratio * q * c.diameter_m;
-        c.rim_m = cfg_.rim_ratio * q * c.diameter_m;
-        c.boulders = uf >= kFreshWithBoulders && c.diameter_m >= cfg_.boulder_crater_min_d_m &&
-                     cfg_.boulder_density_per_m2 > 0.0;
-        c.id = hash_keys(cfg_.seed ^ kBoulderSalt, static_cast<uint64_t>(k),
-                         hash_keys(static_cast<uint64_t>(ix), static_cast<uint64_t>(iy)), static_cast<uint64_t>(i));
+        c.east_m = east;
+        c.north_m = north;
+        size_crater(k, ix, iy, i, ud, uf, &c);
         fn(c);
-      }
+      });
     }
   }
 }
@@ -175,7 +199,6 @@ void CraterField::for_each_boulder(const Crater& c, double e0, double e1, double
   if (lo_e > hi_e || lo_n > hi_n) return;
   const int64_t jx0 = cell_index(lo_e, kBoulderCell_m), jx1 = cell_index(hi_e, kBoulderCell_m);
   const int64_t jy0 = cell_index(lo_n, kBoulderCell_m), jy1 = cell_index(hi_n, kBoulderCell_m);
-  const double a = cfg_.boulder_d_min_m, b = cfg_.boulder_d_max_m;
   for (int64_t jy = jy0; jy <= jy1; ++jy) {
     for (int64_t jx = jx0; jx <= jx1; ++jx) {
       const double xc = std::hypot((static_cast<double>(jx) + 0.5) * kBoulderCell_m,
@@ -190,7 +213,7 @@ void CraterField::for_each_boulder(const Crater& c, double e0, double e1, double
         bo.east_m = c.east_m + (static_cast<double>(jx) + ue) * kBoulderCell_m;
         bo.north_m = c.north_m + (static_cast<double>(jy) + un) * kBoulderCell_m;
         if (bo.east_m < e0 || bo.east_m > e1 || bo.north_m < n0 || bo.north_m > n1) continue;
-        bo.diameter_m = power_law(a, b, kBoulderSfdSlope, ud);
+        bo.diameter_m = power_law_ac(boulder_pow_lo_, boulder_pow_hi_, kBoulderSfdSlope, ud);
         bo.height_m = bo.diameter_m * (0.3 + 0.2 * uh);
         fn(bo);
       }
@@ -198,12 +221,53 @@ void CraterField::for_each_boulder(const Crater& c, double e0, double e1, double
   }
 }
 
+std::vector<CraterField::LazyCrater>& CraterField::cached_block(int k, int64_t ix0, int64_t ix1, int64_t iy0,
+                                                    int64_t iy1) const {
+  Block& b = blocks_[static_cast<size_t>(k) * kBlockWays + cell_slot(0, ix0, iy0, kBlockWays)];
+  if (!b.set || b.ix0 != ix0 || b.ix1 != ix1 || b.iy0 != iy0 || b.iy1 != iy1) {
+    b.set = true;
+    b.ix0 = ix0;
+    b.ix1 = ix1;
+    b.iy0 = iy0;
+    b.iy1 = iy1;
+    b.craters.clear();
+    for (int64_t iy = iy0; iy <= iy1; ++iy) {
+      for (int64_t ix = ix0; ix <= ix1; ++ix) {
+        draw_cell(k, ix, iy, [&](double east, double north, int i, double ud, double uf) {
+          LazyCrater lc;
+          lc.c.east_m = east;
+          lc.c.north_m = north;
+          lc.ix = ix;
+          lc.iy = iy;
+          lc.i = i;
+          lc.ud = ud;
+          lc.uf = uf;
+          b.craters.push_back(lc);
+        });
+      }
+    }
+  }
+  return b.craters;
+}
+
 double CraterField::raw_height_m(double e, double n) const {
+  const std::lock_guard<std::mutex> lock(cache_mu_);
+  for (const Memo& m : memo_) {
+    if (m.set && m.east_m == e && m.north_m == n && std::signbit(m.east_m) == std::signbit(e) &&
+        std::signbit(m.north_m) == std::signbit(n)) {
+      return m.raw_m;
+    }
+  }
   double h = regional_m(e, n);
   const double rb = boulder_reach_m_;
   for (int k = 0; k < static_cast<int>(classes_.size()); ++k) {
-    const double reach = classes_[static_cast<size_t>(k)].reach_m;
-    for_each_crater(k, e - reach, e + reach, n - reach, n + reach, [&](const Crater& c) {
+    const SizeClass& sc = classes_[static_cast<size_t>(k)];
+    const double reach = sc.reach_m;
+    // The cells and the centre box of for_each_crater(k, e - reach, e + reach, ...), from the cache.
+    const double e0 = e - reach, e1 = e + reach, n0 = n - reach, n1 = n + reach;
+    const int64_t ix0 = cell_index(e0, sc.cell_m), ix1 = cell_index(e1, sc.cell_m);
+    const int64_t iy0 = cell_index(n0, sc.cell_m), iy1 = cell_index(n1, sc.cell_m);
+    auto visit = [&](const Crater& c) {
       const double de = e - c.east_m, dn = n - c.north_m;
       const double r2 = de * de + dn * dn;
       const double outer = cfg_.ejecta_extent * 0.5 * c.diameter_m;
@@ -215,7 +279,15 @@ double CraterField::raw_height_m(double e, double n) const {
           if (q < 1.0) h += bo.height_m * std::sqrt(1.0 - q);
         });
       }
-    });
+    };
+    for (LazyCrater& lc : cached_block(k, ix0, ix1, iy0, iy1)) {
+      if (lc.c.east_m < e0 || lc.c.east_m > e1 || lc.c.north_m < n0 || lc.c.north_m > n1) continue;
+      if (!lc.sized) {  // sized once, on its first visit (the draws for_each_crater would make)
+        size_crater(k, lc.ix, lc.iy, lc.i, lc.ud, lc.uf, &lc.c);
+        lc.sized = true;
+      }
+      visit(lc.c);
+    }
   }
   for (const Crater& c : extra_craters_) h += crater_height_m(c, std::hypot(e - c.east_m, n - c.north_m));
   for (const Boulder& bo : extra_boulders_) {
@@ -223,6 +295,8 @@ double CraterField::raw_height_m(double e, double n) const {
     const double q = (be * be + bn * bn) / (0.25 * bo.diameter_m * bo.diameter_m);
     if (q < 1.0) h += bo.height_m * std::sqrt(1.0 - q);
   }
+  memo_[memo_next_] = Memo{e, n, h, true};
+  memo_next_ = (memo_next_ + 1) % kMemoSlots;
   return h;
 }
 

@@ -17,12 +17,18 @@ inline uint64_t mix64(uint64_t z) {
   return z ^ (z >> 31);
 }
 
+/// The first half of hash_keys(a, b, c, d): a state that depends on (a, b) only, so callers
+/// that hash many (c, d) under the same (a, b) compute it once (hash_keys_rest finishes it).
+inline uint64_t hash_keys_head(uint64_t a, uint64_t b) {
+  return mix64(mix64(a + 0x9E3779B97F4A7C15ULL) ^ (b + 0x632BE59BD9B4E019ULL));
+}
+/// hash_keys(a, b, c, d) from head = hash_keys_head(a, b).
+inline uint64_t hash_keys_rest(uint64_t head, uint64_t c, uint64_t d) {
+  return mix64(mix64(head ^ (c + 0x8CB92BA72F3D8DD7ULL)) ^ (d + 0xD1B54A32D192ED03ULL));
+}
 /// Hash of up to four integer keys (order matters).
 inline uint64_t hash_keys(uint64_t a, uint64_t b, uint64_t c = 0, uint64_t d = 0) {
-  uint64_t h = mix64(a + 0x9E3779B97F4A7C15ULL);
-  h = mix64(h ^ (b + 0x632BE59BD9B4E019ULL));
-  h = mix64(h ^ (c + 0x8CB92BA72F3D8DD7ULL));
-  return mix64(h ^ (d + 0xD1B54A32D192ED03ULL));
+  return hash_keys_rest(hash_keys_head(a, b), c, d);
 }
 
 /// SplitMix64 stream with uniform and Gaussian draws.

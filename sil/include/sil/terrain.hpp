@@ -15,7 +15,9 @@
 
 #include <Eigen/Dense>
 #include <cstdint>
+#include <array>
 #include <memory>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -135,6 +137,24 @@ class CraterField : public HeightField {
   /// Visits every crater of class `k` in the cells overlapping the box; fn(const Crater&).
   template <class Fn>
   void for_each_crater(int k, double e0, double e1, double n0, double n1, Fn&& fn) const;
+  /// Draws cell (ix, iy) of class `k`: fn(east, north, i, ud, uf) per crater i in draw order
+  /// (its centre and the uniforms of its size and freshness).
+  template <class Fn>
+  void draw_cell(int k, int64_t ix, int64_t iy, Fn&& fn) const;
+  /// The size, depth, rim, boulders and id of crater i of cell (ix, iy) of class k.
+  void size_crater(int k, int64_t ix, int64_t iy, int i, double ud, double uf, Crater* c) const;
+  /// A crater of the point-query cache: centre drawn, sized on its first use.
+  struct LazyCrater {
+    Crater c;
+    int64_t ix = 0, iy = 0;
+    int i = 0;
+    double ud = 0, uf = 0;
+    bool sized = false;
+  };
+  /// The craters of the cells [ix0, ix1] x [iy0, iy1] of class `k` in for_each_crater's order
+  /// (rows, then columns, then draw order), kept per class for the next query of the same block.
+  /// Call with cache_mu_ held.
+  std::vector<LazyCrater>& cached_block(int k, int64_t ix0, int64_t ix1, int64_t iy0, int64_t iy1) const;
   template <class Fn>
   void for_each_boulder(const Crater& c, double e0, double e1, double n0, double n1, Fn&& fn) const;
   double regional_m(double east_m, double north_m) const;
@@ -148,11 +168,39 @@ class CraterField : public HeightField {
   std::vector<Boulder> extra_boulders_;
   double extent_inv3_ = 0;   ///< e^-3
   double boulder_reach_m_ = 0;  ///< [m] largest boulder radius
+  double boulder_pow_lo_ = 0, boulder_pow_hi_ = 0;  ///< boulder_d_min^-3, boulder_d_max^-3 (size draws)
   struct Wave {
     double kx, ky, phase, amp_m;
   };
   Wave waves_[3] = {};
   double offset_m_ = 0;
+  /// Per class, the same numbers for_each_crater used to recompute per cell: pow(d_lo, -b),
+  /// pow(d_hi, -b) of the inverse CDF and exp(-lambda_cell) of the Poisson draw.
+  struct ClassConst {
+    double pow_lo, pow_hi, poisson_limit;
+    uint64_t hash_head;  ///< hash_keys_head(seed, k) of the cells' hash_keys(seed, k, ix, iy)
+  };
+  std::vector<ClassConst> consts_;
+  // Point queries (height_m) cache pure results only, so they return the same bits as without
+  // it: per class a direct-mapped cache of the blocks of cells queries read (every crater of
+  // the block, in draw order) and the last few (east, north) -> raw height results (the 6
+  // sensor rays share their origin).
+  // The mutex makes concurrent const queries safe.
+  struct Block {
+    bool set = false;
+    int64_t ix0 = 0, ix1 = 0, iy0 = 0, iy1 = 0;
+    std::vector<LazyCrater> craters;
+  };
+  struct Memo {
+    double east_m = 0, north_m = 0, raw_m = 0;
+    bool set = false;
+  };
+  static constexpr size_t kMemoSlots = 8;
+  static constexpr size_t kBlockWays = 16;  ///< blocks kept per class (direct-mapped)
+  mutable std::mutex cache_mu_;
+  mutable std::vector<Block> blocks_;  ///< kBlockWays per class
+  mutable std::array<Memo, kMemoSlots> memo_{};
+  mutable size_t memo_next_ = 0;
 };
 
 /// A loaded DEM: heights in metres relative to the median of the measured pixels.
