@@ -4,11 +4,15 @@ lockstep recovers every loss); sensor faults land or hold as documented; hazard-
 back to the flight software's own target. Nothing hangs or crashes."""
 import json
 import re
+import sys
 
 import pytest
 
 from conftest import ROOT, run_land
-from lcm_util import compare_reports, in_private_netns, report_without_wall, run_sil
+from lcm_util import compare_reports, in_private_netns, read_log, report_without_wall, run_sil
+
+sys.path.insert(0, str(ROOT / "build" / "lcmtypes" / "python"))
+from lander import housekeeping_t  # noqa: E402
 
 pytestmark = pytest.mark.skipif(not in_private_netns(),
                                 reason="LCM tests run only inside a private network namespace (make system-test)")
@@ -120,3 +124,97 @@ def test_garbage_hazard_answers_are_refused(tmp_path):
     assert app & 0x8  # MALFORMED: never handed to guidance
     m = re.search(r"malformed (\d+)", proc.stdout)
     assert m and int(m.group(1)) == 2
+
+
+# ---------------------------------------------------------------- raw-sensor faults (issue 12, section 4)
+# Each is a variant of the default scenario (the plant's fault keys, sil/include/sil/sensor_config.hpp)
+# flown over LCM; the filter's housekeeping (FSW_HK nav_* counters; channels 0 star tracker, 1 range,
+# 2..5 velocimeter beams 0..3) shows what it saw. Nominal timeline of the default landing: main braking
+# 0..415.8 s, fast adjustment ..428.9 s, coarse avoidance ..477.1 s (2 km at 436.9 s), fine avoidance
+# ..506.8 s, slow descent ..512.1 s, touchdown 514.3 s.
+DEFAULT = ROOT / "sil" / "scenarios" / "default.toml"
+CH_STAR, CH_RANGE, CH_BEAM0 = 0, 1, 2
+CS_PRESENT = 0x001
+
+
+def variant(tmp_path, section):
+    """The default scenario with `section` (TOML tables default.toml does not have) appended."""
+    p = tmp_path / "scenario.toml"
+    p.write_text(DEFAULT.read_text() + "\n" + section + "\n")
+    return p
+
+
+def fault_landing(tmp_path, section):
+    proc, report = run_sil(tmp_path / "out", "--scenario", str(variant(tmp_path, section)), timeout=300)
+    assert report is not None and report["landed"], proc.stdout + proc.stderr
+    hks = [housekeeping_t.decode(d) for _, _, d in read_log(tmp_path / "out" / "landing.lcmlog", {"FSW_HK"})]
+    assert hks, "no FSW_HK in the log"
+    return proc, report, hks
+
+
+def hk_at(hks, t_s):
+    """The first housekeeping at or after simulation time t_s (its nav_t_s)."""
+    return next(h for h in hks if h.nav_t_s >= t_s)
+
+
+def every_gate(report):
+    return [g["name"] for g in report["gates"] if not g["pass"]]
+
+
+def test_range_dropout_10s_in_coarse_avoidance_lands(tmp_path):
+    # Both range beams invalid for 10 s from 440 s (coarse avoidance, ~1.8 km): the filter coasts on the
+    # IMU and the velocimeter; the laws fly the filter's height meanwhile. Every gate met.
+    proc, report, hks = fault_landing(tmp_path, "[range_sensor]\ndropout_start_s = 440.0\ndropout_duration_s = 10.0")
+    assert proc.returncode == 0 and report["all_gates_pass"], every_gate(report)
+    before, inside, after = hk_at(hks, 439.0), hk_at(hks, 449.0), hk_at(hks, 460.0)
+    assert inside.nav_fused[CH_RANGE] == hk_at(hks, 441.0).nav_fused[CH_RANGE]  # nothing fused in the window
+    assert inside.nav_range_beam == 2  # no valid beam to fuse
+    assert after.nav_fused[CH_RANGE] > inside.nav_fused[CH_RANGE] > before.nav_fused[CH_RANGE] - 1
+    assert report["navigation"]["coarse_avoidance"]["alt_err_m"] ** 2 < 1.0
+
+
+def test_velocimeter_beam_loss_in_fine_avoidance_lands(tmp_path):
+    # Beam 0 invalid from 485 s (fine avoidance, ~75 m) to touchdown: three beams still observe the
+    # whole velocity. Every gate met.
+    proc, report, hks = fault_landing(tmp_path, '[velocimeter]\nfault_mode = "lost"\nfault_beam = 0\nfault_time_s = 485.0')
+    assert proc.returncode == 0 and report["all_gates_pass"], every_gate(report)
+    at, end = hk_at(hks, 485.5), hks[-1]
+    assert end.nav_fused[CH_BEAM0] == at.nav_fused[CH_BEAM0]  # beam 0 never fused again
+    for b in (1, 2, 3):
+        assert end.nav_fused[CH_BEAM0 + b] > at.nav_fused[CH_BEAM0 + b] + 1000  # the others kept fusing
+    assert abs(report["navigation"]["touchdown"]["vel_err_mps"]) < 0.05
+
+
+def test_star_tracker_outage_30s_in_main_braking_lands(tmp_path):
+    # No star attitude from 200 s to 230 s (main braking): the gyros carry the attitude. Every gate met.
+    proc, report, hks = fault_landing(tmp_path, "[star_tracker]\noutage_start_s = 200.0\noutage_duration_s = 30.0")
+    assert proc.returncode == 0 and report["all_gates_pass"], every_gate(report)
+    a, b, c = hk_at(hks, 201.0), hk_at(hks, 229.0), hk_at(hks, 240.0)
+    assert b.nav_fused[CH_STAR] == a.nav_fused[CH_STAR]  # nothing fused during the outage
+    assert c.nav_fused[CH_STAR] > b.nav_fused[CH_STAR]   # fused again after it (5 Hz)
+    assert max(b.nav_p_att_rad2) > max(hk_at(hks, 199.0).nav_p_att_rad2)  # the attitude covariance grew
+
+
+def test_imu_spike_in_main_braking_lands(tmp_path):
+    # One IMU sample at 300 s carries 10 m/s and 10 mrad of spurious increments (a glitch of 500 m/s^2
+    # and 0.5 rad/s over 20 ms): the range and star updates pull the state back; every gate met.
+    proc, report, hks = fault_landing(tmp_path, "[imu]\nspike_time_s = 300.0\nspike_dv_b_mps = [10.0, 0.0, 0.0]\n"
+                                      "spike_dtheta_b_rad = [0.01, 0.0, 0.0]")
+    assert proc.returncode == 0 and report["all_gates_pass"], every_gate(report)
+    assert report["touchdown"]["safe"]
+    assert abs(report["navigation"]["main_braking"]["alt_err_m"]) < 10.0  # issue 12's end-of-braking target
+
+
+@pytest.mark.xfail(strict=True, reason="issue 12, measured: the descent laws' height is the raw range beam "
+                   "(fsw/src/nav_filter.c: agl_m = range_m[beam] x cos_nadir), not gated by the filter's exclusion "
+                   "of the lying channel, so a +50 m step at 2 km makes the craft hover at 50 m true and reach 4 m "
+                   "at 0.85 m with 5 m/s (touchdown 5.3 m/s). Open: fly the filter's height when the range channel "
+                   "is gated or excluded")
+def test_lying_range_sensor_50m_at_2km_lands(tmp_path):
+    # From 436.9 s (2 km above the terrain, coarse avoidance) both beams read 50 m long, still flagged
+    # valid: the filter's chi-square gate must refuse them (range sigma ~2 m there) and exclude the
+    # channel; the landing meets every gate on the IMU and the velocimeter.
+    proc, report, hks = fault_landing(tmp_path, "[range_sensor]\nfault_time_s = 436.9\nfault_bias_step_m = 50.0")
+    end = hks[-1]
+    assert end.nav_rejected[CH_RANGE] > 0 or end.nav_exclusions[CH_RANGE] > 0
+    assert proc.returncode == 0 and report["all_gates_pass"], every_gate(report)
