@@ -184,3 +184,57 @@ class FswDriver:
             self.proc.wait()
             rc = None
         return rc
+
+
+def decoded_sensors(data):
+    """sensors_t of `data` with its arrays as lists (the generated decoder leaves the boolean arrays as
+    map objects, which neither index nor encode again)."""
+    m = sensors_t.decode(data)
+    for name in m.__slots__:
+        if isinstance(getattr(m, name), map):
+            setattr(m, name, list(getattr(m, name)))
+    return m
+
+
+def replay_landing(d, log, t_end_s):
+    """Plays a recorded landing's inputs of the flight software (SIL_FSW_PARAMS, HAZARD_SITE and
+    SIL_SENSORS, raw measurements, in the log's order) to the FswDriver `d`, in lockstep (each
+    SIL_SENSORS waits for its command), up to the first SIL_SENSORS later than t_end_s [s].
+    Returns (last sensors_t sent, its command)."""
+    last = cmd = None
+    for ch, _, data in read_log(log, {"SIL_FSW_PARAMS", "HAZARD_SITE", "SIL_SENSORS"}):
+        if ch == "SIL_FSW_PARAMS":
+            seq = param_upload_t.decode(data).seq
+            d.send(data, ch)
+            assert d.wait(lambda: any(a.upload_seq == seq for a in d.acks), 5.0), "no parameter ack"
+        elif ch == "HAZARD_SITE":
+            d.send(data, ch)
+        else:
+            m = decoded_sensors(data)
+            if m.t_s > t_end_s:
+                break
+            n = len(d.cmds)
+            d.send(data)  # the recorded bytes (the decoder's boolean arrays do not encode again)
+            assert d.wait(lambda: any(c.step == m.step for c in d.cmds[n:]), 5.0), f"no command for step {m.step}"
+            cmd = [c for c in d.cmds[n:] if c.step == m.step][-1]
+            last = m
+    assert last is not None, "nothing replayed"
+    return last, cmd
+
+
+def withheld(m, step, dt=0.02, contact=False):
+    """The sensors message `m` moved on to `step`, every raw measurement withheld (invalid): the
+    flight software has nothing to navigate on. `contact` sets the leg switches."""
+    w = decoded_sensors(m.encode())
+    w.step = step
+    w.seq = m.seq + (step - m.step)
+    w.t_s = m.t_s + (step - m.step) * dt
+    w.utime = round(w.t_s * 1e6)
+    w.imu_t_s = w.star_t_s = w.range_t_s = w.vel_t_s = w.t_s
+    w.imu_valid = w.star_valid = False
+    w.imu_dv_b_mps = [0.0, 0.0, 0.0]
+    w.imu_dtheta_b_rad = [0.0, 0.0, 0.0]
+    w.range_valid = [False, False]
+    w.vel_valid = [False] * 4
+    w.contact = contact
+    return w

@@ -4,18 +4,15 @@ phase table (safe hold in the terminal descent, left again when navigation is go
 reckoning in main braking and fast adjustment, where the landing must keep every gate). The
 unit tests of the same reactions are in tests/unit/test_fsw_phases.c and test_fsw.c; the 3 s
 dropout in main braking is tests/sil/test_faults.py::test_nav_dropout_in_main_braking_lands."""
-import math
 import re
 
 import pytest
 
-from lcm_util import FswDriver, in_private_netns, run_sil
+from lcm_util import FswDriver, in_private_netns, replay_landing, run_sil, withheld
 
 pytestmark = pytest.mark.skipif(not in_private_netns(),
                                 reason="LCM tests run only inside a private network namespace (make system-test)")
 
-SITE_LAT, SITE_LON = 44.12, -19.51
-RS = 1737013.0 - 2641.0  # [m] the site's sphere (fsw parameters moon_radius_m + site_elevation_m)
 PHASES = {"main_braking": 0, "fast_adjustment": 1, "coarse_avoidance": 2, "safe_hold": 7, "touchdown": 6}
 
 
@@ -32,73 +29,57 @@ def fsw_faults(proc):
     return int(m.group(1), 16)
 
 
-def state_at(alt_m, vh_mps, vz_mps):
-    """MCI position and velocity over the site: alt_m up, vh_mps north, vz_mps up."""
-    la, lo = math.radians(SITE_LAT), math.radians(SITE_LON)
-    up = (math.cos(la) * math.cos(lo), math.cos(la) * math.sin(lo), math.sin(la))
-    north = (-math.sin(la) * math.cos(lo), -math.sin(la) * math.sin(lo), math.cos(la))
-    r = [(RS + alt_m) * u for u in up]
-    v = [vh_mps * n + vz_mps * u for n, u in zip(north, up)]
-    return r, v
-
-
-MASS0_ID = 4  # the stable upload id of mass0_kg (fsw/include/fsw/param_table.h)
+@pytest.fixture(scope="module")
+def landing_log(tmp_path_factory):
+    """The default LCM landing's log: the raw SIL_SENSORS stream the raw-sensor tests replay."""
+    out = tmp_path_factory.mktemp("replayed")
+    proc, report = run_sil(out, timeout=300)
+    assert proc.returncode == 0 and report["landed"], proc.stdout + proc.stderr
+    return out / "landing.lcmlog"
 
 
 @pytest.fixture
-def fsw():
+def bare_fsw():
+    """A flight app that gets its parameters from the replayed log."""
     d = FswDriver("--site-wait-s", "0.3", "--idle-exit-s", "60")
     try:
-        ack = d.upload([(MASS0_ID, 2400.0)])
-        assert ack.status == 0, ack.message
         yield d
     finally:
         rc = d.stop()
     assert rc == 0
 
 
-def drive(d, step, alt_m, vh_mps, vz_mps, nav_valid=True, contact=False):
-    r, v = state_at(alt_m, vh_mps, vz_mps)
-    m = d.sensors(step, r=r, v=v)
-    m.nav_valid = nav_valid
-    m.altimeter_m = alt_m
-    m.altimeter_valid = nav_valid
-    m.contact = contact
-    c = d.step(m)
-    assert c is not None, f"no command for step {step}"
-    return c
-
-
-def contact_without_nav(d, step0):
-    """The leg switches closed with the navigation invalid for 50 steps: the engine is cut at once."""
+def contact_withheld(d, last, step0):
+    """The leg switches close with every raw measurement withheld for 50 steps: the engine is cut at once."""
     for k in range(50):
-        c = drive(d, step0 + k, 0.0, 0.0, 0.0, nav_valid=False, contact=True)
+        c = d.step(withheld(last, step0 + k, contact=True))
+        assert c is not None, f"no command for step {step0 + k}"
         assert c.phase == PHASES["touchdown"], (k, c.phase)
         assert not c.engine_on and c.thrust_N == 0.0, (k, c.engine_on, c.thrust_N)
 
 
-@pytest.mark.skip(reason="drives the flight app with navigation states; SIL_SENSORS carries raw measurements "
-                  "only since issue 12 (a raw-sensor driver is not written yet); the same reaction is "
-                  "tests/unit/test_fsw_phases.c (contact in every phase)")
-def test_contact_in_safe_hold_without_nav_cuts_the_engine(fsw):
+def test_contact_in_safe_hold_without_nav_cuts_the_engine(bare_fsw, landing_log):
     # The case of the issue: safe hold (navigation lost in coarse avoidance), the engine at the
-    # weight (~3900 N); then contact with the navigation still invalid.
-    assert drive(fsw, 0, 2999.0, 57.0, -25.0).phase == PHASES["fast_adjustment"]  # the 3 km gate
-    assert drive(fsw, 1, 2399.0, 0.0, -12.0).phase == PHASES["coarse_avoidance"]  # the 2.4 km gate
-    c = None
-    for k in range(2, 62):
-        c = drive(fsw, k, 2000.0, 0.0, -12.0, nav_valid=False)
-    assert c.phase == PHASES["safe_hold"] and c.engine_on and c.thrust_N > 1500.0
-    contact_without_nav(fsw, 62)
+    # weight (~3900 N); then contact with the navigation still lost. The raw sensors of a real
+    # landing up to 440 s (coarse avoidance, ~1.8 km), then nothing for 60 steps.
+    last, c = replay_landing(bare_fsw, landing_log, 440.0)
+    assert c.phase == PHASES["coarse_avoidance"] and c.engine_on
+    for k in range(1, 61):
+        c = bare_fsw.step(withheld(last, last.step + k))
+        assert c is not None
+    assert c.phase == PHASES["safe_hold"] and c.engine_on and c.thrust_N > 1500.0, (c.phase, c.thrust_N)
+    contact_withheld(bare_fsw, last, last.step + 61)
 
 
-@pytest.mark.skip(reason="drives the flight app with navigation states; SIL_SENSORS carries raw measurements "
-                  "only since issue 12 (a raw-sensor driver is not written yet); the same reaction is "
-                  "tests/unit/test_fsw_phases.c (contact in every phase)")
-def test_contact_in_main_braking_without_nav_cuts_the_engine(fsw):
-    c = drive(fsw, 0, 15000.0 + 2641.0, 1692.5, 0.0)
+def test_contact_in_main_braking_without_nav_cuts_the_engine(bare_fsw, landing_log):
+    # 2 s of a real landing's raw sensors (main braking at full thrust), then contact with every
+    # measurement withheld.
+    last, c = replay_landing(bare_fsw, landing_log, 2.0)
     assert c.phase == PHASES["main_braking"] and c.engine_on
-    contact_without_nav(fsw, 1)
+    for k in range(1, 11):  # withheld alone: main braking dead-reckons at full thrust (no cut)
+        c = bare_fsw.step(withheld(last, last.step + k))
+        assert c is not None and c.phase == PHASES["main_braking"] and c.engine_on and c.thrust_N > 7000.0
+    contact_withheld(bare_fsw, last, last.step + 11)
 
 
 @pytest.mark.xfail(strict=True, reason="issue 12: every raw measurement invalid for 2.5 s in coarse avoidance; on "
