@@ -36,6 +36,11 @@ std::vector<FswParam> mission_params(const sil::Scenario& sc, const std::vector<
       {param_id("thrust_max_N"), sc.vehicle.thrust_max_N},
       {param_id("braking.thrust_N"), sc.vehicle.thrust_max_N},
       {param_id("slew_rate_dps"), sc.vehicle.slew_rate_dps},
+      // The landing target (issue 13): the scenario's site; the Moon rate the plant flies (sensor_scenario()
+      // forces it to 0 on this branch), so that the fsw's target moves as the plant's surface does.
+      {param_id("target.lat_deg"), sc.site.lat_deg},
+      {param_id("target.lon_deg"), sc.site.lon_deg},
+      {param_id("moon_rotation_radps"), sensor_scenario(sc).moon.rotation_rate_radps},
   };
   for (const std::string& o : overrides) {
     const size_t eq = o.find('=');

@@ -221,13 +221,16 @@ PlantState initial_state(const Scenario& sc) {
   const double ra_m = sc.moon.radius_m + sc.orbit.apolune_alt_m;
   const double a_m = 0.5 * (rp_m + ra_m);
   const double vp_mps = std::sqrt(sc.moon.gm_m3ps2 * (2.0 / rp_m - 1.0 / a_m));  // vis-viva
-  const double lat = (sc.site.lat_deg - sc.orbit.downrange_deg) * kDeg;
+  const double lat = (sc.site.lat_deg - sc.orbit.downrange_deg + sc.orbit.along_track_offset_deg) * kDeg;
   const double lon = sc.site.lon_deg * kDeg;
   // d(unit_from_latlon)/d(lat): local north, the direction of a south-to-north meridian pass.
   const Vec3 north(-std::sin(lat) * std::cos(lon), -std::sin(lat) * std::sin(lon), std::cos(lat));
+  // Across the track: the perilune turned about its velocity (north) by offset / rp; north x up = east.
+  const Vec3 up = unit_from_latlon(lat, lon);
+  const double cross_rad = sc.orbit.cross_track_offset_m / rp_m;
   PlantState x;
   x.t_s = 0.0;
-  x.r_mci_m = rp_m * unit_from_latlon(lat, lon);
+  x.r_mci_m = rp_m * (std::cos(cross_rad) * up + std::sin(cross_rad) * north.cross(up));
   x.v_mci_mps = vp_mps * north;
   x.mass_kg = sc.vehicle.mass_kg;
   x.axis_mci = -north;

@@ -67,6 +67,8 @@ std::map<std::string, Field> field_table(Scenario& sc) {
       {"orbit.perilune_alt_m", num(&sc.orbit.perilune_alt_m)},
       {"orbit.apolune_alt_m", num(&sc.orbit.apolune_alt_m)},
       {"orbit.downrange_deg", num(&sc.orbit.downrange_deg)},
+      {"orbit.along_track_offset_deg", num(&sc.orbit.along_track_offset_deg)},
+      {"orbit.cross_track_offset_m", num(&sc.orbit.cross_track_offset_m)},
       {"vehicle.mass_kg", num(&sc.vehicle.mass_kg)},
       {"vehicle.exhaust_vel_mps", num(&sc.vehicle.exhaust_vel_mps)},
       {"vehicle.thrust_min_N", num(&sc.vehicle.thrust_min_N)},
@@ -242,6 +244,10 @@ void check_orbit(const Scenario& sc, std::vector<RangeError>& e) {
           ">= orbit.perilune_alt_m (" + fmt(o.perilune_alt_m) + ")", {"orbit.perilune_alt_m"});
   require(e, o.downrange_deg >= 0 && o.downrange_deg < 90.0, "orbit.downrange_deg",
           o.downrange_deg, "in [0, 90) deg");
+  require(e, std::fabs(o.along_track_offset_deg) <= 5.0, "orbit.along_track_offset_deg", o.along_track_offset_deg,
+          "in [-5, 5] deg");
+  require(e, std::fabs(o.cross_track_offset_m) <= 50000.0, "orbit.cross_track_offset_m", o.cross_track_offset_m,
+          "in [-50000, 50000] m");
 }
 
 void check_vehicle(const Scenario& sc, std::vector<RangeError>& e) {

@@ -91,6 +91,9 @@ typedef struct {
     double moon_gm_m3ps2;      /**< [m^3/s^2] */
     double moon_radius_m;      /**< [m] mean radius */
     double site_elevation_m;   /**< [m] nominal site height above the mean radius (geometric altitude) */
+    double target_lat_deg;     /**< [deg] landing target, Moon-fixed latitude */
+    double target_lon_deg;     /**< [deg] landing target, Moon-fixed longitude (east positive) */
+    double moon_rotation_radps; /**< [rad/s] Moon rotation about MCI +z (the target at time t: Rz(w t) x its Moon-fixed position) */
     /* Vehicle */
     double mass0_kg;           /**< [kg] mass at ignition */
     double exhaust_vel_mps;    /**< [m/s] effective exhaust velocity (mdot = F / ve) */

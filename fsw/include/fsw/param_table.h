@@ -136,7 +136,10 @@
     X(101, "nav_recover_s", nav_recover_s, (1.0), "s", 0.02, 60.0, "design: navigation valid this long leaves safe hold (hysteresis: as long as it takes to enter it)") \
     X(102, "coarse_floor_margin_m", coarse_floor_margin_m, (20.0), "m", 0.5, 500.0, "design: coarse avoidance safety net: below hover_alt_m - this, go to the hover (nominal arrival: 100 +- 0.5 m)") \
     X(103, "coarse_timeout_s", coarse_timeout_s, (300.0), "s", 10.0, 3000.0, "design: coarse avoidance safety net (nominal 48 s, 6x)") \
-    X(104, "nav_filter_on", nav_filter_on, (1.0), "-", 0.0, 1.0, "design: 1 = navigate with the onboard filter from the raw sensors (issue 12); 0 = the solution in fsw_input_t (guidance tests)")
+    X(104, "nav_filter_on", nav_filter_on, (1.0), "-", 0.0, 1.0, "design: 1 = navigate with the onboard filter from the raw sensors (issue 12); 0 = the solution in fsw_input_t (guidance tests)") \
+    X(105, "target.lat_deg", target_lat_deg, (44.12), "deg", -90.0, 90.0, "brief: landing site 44.12 N (the harness uploads the scenario's [site])") \
+    X(106, "target.lon_deg", target_lon_deg, (-19.51), "deg", -180.0, 360.0, "brief: landing site 19.51 W, east positive (the harness uploads the scenario's [site])") \
+    X(107, "moon_rotation_radps", moon_rotation_radps, (2.6617e-6), "rad/s", -1e-4, 1e-4, "IAU: sidereal rotation period 27.321661 d")
 
 /* clang-format on */
 

@@ -34,6 +34,12 @@ struct OrbitConfig {
   /// [deg] central angle from perilune to the site along the track (south to north). The start
   /// of powered descent (= perilune) is at site latitude minus this, at the site longitude.
   double downrange_deg = 12.672;  // design: the flown descent from perilune to the site (`make orbit`)
+  /// [deg] perilune displaced along the track (positive: toward the site, so the descent starts
+  /// this much closer to it); downrange_deg stays the nominal (issue 13). Default 0.
+  double along_track_offset_deg = 0.0;
+  /// [m] perilune displaced across the track at its altitude (positive: east), the orbit plane
+  /// turned about the perilune velocity (issue 13). Default 0.
+  double cross_track_offset_m = 0.0;
 };
 
 struct VehicleConfig {
