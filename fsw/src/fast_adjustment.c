@@ -103,6 +103,29 @@ static double fastadj_pitch(const fastadj_limits_t *cfg, const fastadj_start_t *
     return p;
 }
 
+void fastadj_travel(const fastadj_limits_t *lim, double gravity_mps2, double alt_m, double vh_mps, double vz_mps,
+                    double mass_kg, double *travel_m, double *dur_s)
+{
+    const fastadj_start_t s0 = {alt_m, fmax(vh_mps, 0.0), vz_mps, mass_kg, gravity_mps2};
+    bool feasible;
+    double h_end;
+    double vz_end;
+    const double p_a = fastadj_pitch(lim, &s0, &feasible, &h_end, &vz_end);
+    const double w = lim->rotate_rate_dps / FSW_DEG_PER_RAD;
+    const double a_lo = lim->thrust_lo_N / mass_kg;
+    const double a_hi = lim->thrust_hi_N / mass_kg;
+    const double s = sin(p_a);
+    const double c = cos(p_a);
+    const double vh_b = ((1.0 - s) * a_lo) / w;
+    const double t_a = fmax(s0.vh_mps - vh_b, 0.0) / fmax(a_hi * c, 1e-6);
+    const double vh_start_b = s0.vh_mps - (a_hi * c * t_a);
+    const double t_b = (FSW_HALF_PI - p_a) / w;
+    const double x_a = (s0.vh_mps * t_a) - (0.5 * a_hi * c * t_a * t_a);
+    const double x_b = (vh_start_b * t_b) - ((a_lo / w) * ((c / w) - (t_b * s)));
+    *travel_m = x_a + fmax(x_b, 0.0);
+    *dur_s = t_a + t_b;
+}
+
 static bool fastadj_inputs_finite(const fastadj_input_t *in)
 {
     return (isfinite(in->alt_m) != 0) && (isfinite(in->vz_mps) != 0) && (isfinite(in->mass_kg) != 0) &&

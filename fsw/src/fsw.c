@@ -320,6 +320,7 @@ fsw_status_t fsw_init(const fsw_config_t *cfg, fsw_state_t *st)
         st->cmd_dir_mci = vec3_make(0.0, 0.0, 1.0);
         st->last_up_mci = vec3_make(0.0, 0.0, 1.0);
         braking_reset(&st->braking);
+        tgt_reset(&st->targeting);
         fastadj_reset(&st->fastadj);
         reset_laws(st);
         st->alt_ahead_m = HUGE_VAL;

@@ -29,7 +29,8 @@ static bool braking_inputs_finite(const braking_input_t *in)
     return (isfinite(in->alt_m) != 0) && (isfinite(in->vz_mps) != 0) && (isfinite(in->speed_mps) != 0) &&
            (isfinite(in->mass_kg) != 0) && (in->mass_kg > 0.0) && vec3_is_finite(in->up_mci) &&
            (isfinite(in->radius_m) != 0) && (in->radius_m > 0.0) &&
-           vec3_is_finite(in->vh_mci_mps) && (isfinite(in->gravity_mps2) != 0);
+           vec3_is_finite(in->vh_mci_mps) && (isfinite(in->gravity_mps2) != 0) && (isfinite(in->hump_m) != 0) &&
+           vec3_is_finite(in->lat_acc_mci_mps2);
 }
 
 /** Weight of the entry altitude offset: 1 at entry speed, 0 at the table's end speed. */
@@ -42,6 +43,18 @@ static double offset_weight(const braking_config_t *cfg, const braking_state_t *
         w = (speed_mps - v_end) / span;
     }
     return fmin(fmax(w, 0.0), 1.0);
+}
+
+/** Normalised speed of the targeting's hump: 1 at entry, 0 at the terminal segment's speed (the hump
+ *  is gone before the terminal part flies to the gate). */
+static double hump_weight(const braking_config_t *cfg, const braking_state_t *st, double speed_mps)
+{
+    const double span = st->speed_entry_mps - cfg->terminal_speed_mps;
+    double q = 0.0;
+    if (span > 1.0) {
+        q = (speed_mps - cfg->terminal_speed_mps) / span;
+    }
+    return fmin(fmax(q, 0.0), 1.0);
 }
 
 bool braking_step(const braking_config_t *cfg, braking_state_t *st, const braking_input_t *in,
@@ -57,7 +70,9 @@ bool braking_step(const braking_config_t *cfg, braking_state_t *st, const brakin
         }
         const double w = cfg->loop_omega_radps;
         const double acc_thrust_mps2 = cfg->thrust_N / in->mass_kg;
-        const double alt_ref_m = ref.alt_m + (st->alt_offset_m * offset_weight(cfg, st, in->speed_mps));
+        const double s_w = offset_weight(cfg, st, in->speed_mps);
+        const double q = hump_weight(cfg, st, in->speed_mps);
+        const double alt_ref_m = ref.alt_m + (st->alt_offset_m * s_w) + (in->hump_m * 4.0 * q * (1.0 - q));
         double kp = w * w;                   /* [1/s^2] */
         double kd = 2.0 * cfg->loop_zeta * w; /* [1/s] */
         double tgo_s = 0.0;
@@ -78,6 +93,7 @@ bool braking_step(const braking_config_t *cfg, braking_state_t *st, const brakin
             back_mci = vec3_make(0.0, 0.0, 0.0); /* no horizontal motion left: thrust straight up */
         }
         vec3_t dir = vec3_add(vec3_scale(back_mci, cos(pitch_rad)), vec3_scale(in->up_mci, sin(pitch_rad)));
+        dir = vec3_add(dir, vec3_scale(in->lat_acc_mci_mps2, 1.0 / acc_thrust_mps2)); /* targeting's crossrange */
         ok = vec3_unit(dir, 1e-6, &dir);
         if (ok) {
             out->dir_mci = dir;

@@ -10,6 +10,7 @@
 #include <math.h>
 #include <stddef.h>
 
+#include "fsw/targeting.h"
 #include "fsw/thrust.h"
 
 static thrust_limits_t engine_limits(const fsw_config_t *cfg)
@@ -105,14 +106,31 @@ static braking_input_t braking_input(const fsw_state_t *st, const nav_derived_t 
     bi.radius_m = nav->radius_m;
     bi.mass_kg = est_law_mass(&st->est);
     bi.gravity_mps2 = nav->gravity_mps2;
+    bi.hump_m = st->targeting.hump_m;
+    bi.lat_acc_mci_mps2 = st->targeting.lat_acc_mci_mps2;
     return bi;
+}
+
+/** Main braking's targeting (targeting.h): re-solved every TGT_PERIOD_S from this step's state. */
+static bool run_targeting(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav)
+{
+    const tgt_model_t m = {cfg->moon_gm_m3ps2, cfg->exhaust_vel_mps, cfg->braking_end_alt_m,
+                           cfg->braking.gate_speed_mps};
+    const tgt_site_t site = {cfg->target_lat_deg, cfg->target_lon_deg, cfg->moon_radius_m + cfg->site_elevation_m,
+                             cfg->moon_rotation_radps};
+    const fastadj_limits_t fl = fastadj_limits(&cfg->fast_adjustment, cfg->thrust_min_N, cfg->thrust_max_N,
+                                               cfg->slew_rate_dps, cfg->fast_end_alt_m);
+    const tgt_start_t s0 = {st->t_last_s, nav->r_mci_m, nav->v_mci_mps,
+                            est_track_alt(&st->est, nav->geometric_alt_m, nav->alt_m), est_law_mass(&st->est)};
+    return tgt_update(&m, &site, &cfg->braking, &st->braking, &fl, &s0, &st->targeting);
 }
 
 static bool run_braking(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav, fsw_command_t *cmd)
 {
+    bool ok = run_targeting(cfg, st, nav);
     const braking_input_t bi = braking_input(st, nav);
     braking_output_t bo;
-    const bool ok = braking_step(&cfg->braking, &st->braking, &bi, &bo);
+    ok = ok && braking_step(&cfg->braking, &st->braking, &bi, &bo);
     if (ok) {
         cmd->engine_on = true;
         cmd->thrust_N = bo.thrust_N;

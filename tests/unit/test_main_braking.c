@@ -28,6 +28,8 @@ static braking_input_t on_ref(uint32_t row)
     in.radius_m = TEST_MOON_RADIUS_M + r->alt_m;
     in.mass_kg = MASS;
     in.gravity_mps2 = 1.62;
+    in.hump_m = 0.0;
+    in.lat_acc_mci_mps2 = vec3_make(0.0, 0.0, 0.0);
     return in;
 }
 
@@ -271,6 +273,41 @@ static void test_no_horizontal_speed_thrusts_up(void **s)
     assert_vec_near(out.dir_mci, in.up_mci, 1e-12);
 }
 
+/** The targeting's lateral acceleration turns the thrust toward it (magnitude unchanged). */
+static void test_lateral_acceleration_tilts_the_thrust(void **s)
+{
+    (void)s;
+    const braking_config_t c = cfg();
+    braking_state_t st;
+    braking_reset(&st);
+    braking_input_t in = on_ref(ROW);
+    in.lat_acc_mci_mps2 = vec3_make(0.0, 0.0, 0.3);
+    braking_output_t out;
+    assert_true(braking_step(&c, &st, &in, &out));
+    assert_true(out.dir_mci.z > 0.05);
+    assert_near(vec3_norm(out.dir_mci), 1.0, 1e-12);
+    assert_near(out.thrust_N, c.thrust_N, 1e-9);
+}
+
+/** The hump raises the altitude reference between entry and the terminal speed, not at entry. */
+static void test_hump_raises_the_reference(void **s)
+{
+    (void)s;
+    const braking_config_t c = cfg();
+    braking_state_t st;
+    braking_reset(&st);
+    braking_input_t in = on_ref(ROW);
+    in.hump_m = 1000.0;
+    braking_output_t out;
+    assert_true(braking_step(&c, &st, &in, &out)); /* entry: weight 1, hump 0 */
+    assert_near(out.alt_ref_m, btable_default.rows[ROW].alt_m, 1e-9);
+    st.speed_entry_mps = btable_default.rows[ROW].speed_mps + 500.0; /* as if entered faster */
+    assert_true(braking_step(&c, &st, &in, &out));
+    assert_true(out.alt_ref_m > btable_default.rows[ROW].alt_m + 100.0);
+    in.hump_m = NAN;
+    assert_false(braking_step(&c, &st, &in, &out));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -287,6 +324,8 @@ int main(void)
         cmocka_unit_test(test_gate_speed_from_the_configuration),
         cmocka_unit_test(test_terminal_segment),
         cmocka_unit_test(test_no_horizontal_speed_thrusts_up),
+        cmocka_unit_test(test_lateral_acceleration_tilts_the_thrust),
+        cmocka_unit_test(test_hump_raises_the_reference),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

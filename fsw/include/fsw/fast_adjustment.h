@@ -99,6 +99,14 @@ void fastadj_reset(fastadj_state_t *st);
  */
 void fastadj_predict(const fastadj_limits_t *lim, double gravity_mps2, double alt_m, double vh_mps, double vz_mps,
                      double mass_kg, double pA_rad, double *alt_end_m, double *vz_end_mps, double *alt_min_m);
+/**
+ * Horizontal travel and duration of the law (segments A and B) from a start state, at segment
+ * A's pitch pA re-solved as in flight (targeting: the gate point whose fast adjustment ends over
+ * the target). A: x = vh tA - F_hi cos pA tA^2 / (2 m); B, from vhB' = vh - F_hi cos pA tA / m:
+ *   x = vhB' tB - (F_lo / (m w)) (cos pA / w - tB sin pA).
+ */
+void fastadj_travel(const fastadj_limits_t *lim, double gravity_mps2, double alt_m, double vh_mps, double vz_mps,
+                    double mass_kg, double *travel_m, double *dur_s);
 /** One step. Returns false (out untouched) when an input is not finite. */
 bool fastadj_step(const fastadj_limits_t *lim, fastadj_state_t *st, const fastadj_input_t *in,
                   fastadj_output_t *out);

@@ -34,6 +34,7 @@
 #include "fsw/quat.h"
 #include "fsw/quintic_law.h"
 #include "fsw/table.h"
+#include "fsw/targeting.h"
 #include "fsw/vec3.h"
 
 /* ---- status and fault bits (out->status, out->faults) ---- */
@@ -247,6 +248,7 @@ typedef struct {
     double dr_t_s;             /**< [s] time of the propagated state */
     /* laws */
     braking_state_t braking;
+    tgt_state_t targeting;     /**< main braking's predictor-corrector toward the target (targeting.h) */
     fastadj_state_t fastadj;
     bool fast_fallback;        /**< fast adjustment: the law found no feasible pitch; quintic fallback flies */
     throttle_state_t quintic;  /**< the quintic law (hover hold, fast-adjustment fallback) */

@@ -23,6 +23,10 @@
  * so that the altitude and the vertical rate reach the table's gate row (the optimum's gate
  * state) when the speed does, whatever the thrust, mass or entry error; on the reference the
  * correction is zero and the optimum is flown unchanged.
+ *
+ * Targeting (targeting.h, issue 13): the altitude reference gains the hump hump_m 4 s (1 - s)
+ * (downrange) and the thrust direction the lateral acceleration lat_acc_mci_mps2 (crossrange),
+ * both found by the predictor-corrector; zero on the nominal.
  */
 #ifndef FSW_MAIN_BRAKING_H
 #define FSW_MAIN_BRAKING_H
@@ -60,6 +64,10 @@ typedef struct {
     double radius_m;       /**< [m] distance from the Moon's centre */
     double mass_kg;        /**< [kg] estimated mass (over the thrust-acceleration scale) */
     double gravity_mps2;   /**< [m/s^2] local gravity GM / r^2 (for the time to the gate) */
+    double hump_m;         /**< [m] targeting's downrange corrector: the altitude reference gains
+                            *   hump_m 4 s (1 - s), s the entry-offset weight (1 at entry, 0 at the gate) */
+    vec3_t lat_acc_mci_mps2; /**< [m/s^2] targeting's crossrange corrector, added to the thrust
+                              *   acceleration (its direction; the magnitude stays thrust_N) */
 } braking_input_t;
 
 typedef struct {

@@ -1,0 +1,119 @@
+/**
+ * @file targeting.h
+ * @brief Main braking's targeting (issue 13): the landing target in MCI at a time, the predicted
+ *        state at the 3 km gate, and the corrections that put the gate where the fast adjustment
+ *        ends over the target.
+ *
+ * The target: the fsw parameters target.lat_deg, target.lon_deg on the sphere of radius
+ * moon_radius_m + site_elevation_m, Moon-fixed; at time t its MCI position is Rz(w t) times the
+ * Moon-fixed one (w = moon_rotation_radps; the surface moves ~3.3 m/s at 44 N, so the gate time
+ * of the prediction is used, not the current time).
+ *
+ * Predictor (a predictor-corrector, as Apollo's P63 re-solved toward a target state every 2 s):
+ * the main-braking law itself (braking_step: the table's thrust-angle schedule, its altitude loop
+ * and its terminal part) is flown forward from the navigation state over a point mass in central
+ * gravity at the braking thrust, TGT_PRED_DT_S steps, until the gate (altitude or speed, as the
+ * phase table ends the phase). The gate point wanted is the point from which the fast adjustment's
+ * horizontal travel (fastadj_travel) ends over the target at the gate time + the fast adjustment's
+ * duration. Miss = wanted - predicted, downrange (along the gate's horizontal velocity) and
+ * crossrange (along the orbit normal r x v).
+ *
+ * Correctors (full thrust stays: the table is the free-range fuel optimum, so a small change of
+ * the range costs fuel only to second order, docs/optimal.md):
+ *   downrange: the amplitude A of an altitude hump added to the table's altitude reference,
+ *     A 4 q (1 - q), q from 1 at the entry speed to 0 at the terminal segment's speed
+ *     (braking_input_t.hump_m): a hump
+ *     up brakes later (more range), down earlier (less). A is found by a secant step on the
+ *     predicted downrange miss at each re-solve (two predictions);
+ *   crossrange: a lateral acceleration a = N miss_cross / tgo^2 along the orbit normal
+ *     (proportional navigation, N = 3: the energy-optimal intercept), at most TGT_LAT_ACC_FRAC of
+ *     the thrust acceleration.
+ * Both are held (lateral 0) once the predicted time to the gate is below TGT_FREEZE_S.
+ */
+#ifndef FSW_TARGETING_H
+#define FSW_TARGETING_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "fsw/fast_adjustment.h"
+#include "fsw/main_braking.h"
+#include "fsw/vec3.h"
+
+/* Design constants of the targeting (no upload ids: ids 107..119 are other helpers' and the table
+ * is indexed by id, so 120+ cannot be appended before them). */
+#define TGT_PERIOD_S 2.0          /**< [s] re-solve period (Apollo P63: 2 s) */
+#define TGT_PRED_DT_S 1.0         /**< [s] predictor step (the law's fastest loop: 20 s) */
+#define TGT_PRED_STEPS_MAX 1500u  /**< predictor steps at most (1500 s) */
+#define TGT_FREEZE_S 25.0         /**< [s] crossrange corrector off below this predicted time to the gate */
+#define TGT_DOWN_FREEZE_S 45.0    /**< [s] hump held below this predicted time to the gate (its authority,
+                                   *   4 s (1 - s), fades toward the gate; the terminal part flies the rest) */
+#define TGT_HUMP_STEP_MAX_M 500.0 /**< [m] |change of A| per re-solve at most */
+#define TGT_HUMP_MAX_M 2500.0     /**< [m] |A| at most (the nominal flies 3..17.7 km high) */
+#define TGT_HUMP_PROBE_M 100.0    /**< [m] secant probe of A */
+#define TGT_LAT_ACC_FRAC 0.15     /**< [-] lateral acceleration <= this x thrust acceleration */
+#define TGT_CROSS_GAIN 3.0        /**< [-] proportional-navigation gain N */
+
+typedef struct {
+    double lat_deg;        /**< [deg] Moon-fixed latitude */
+    double lon_deg;        /**< [deg] Moon-fixed longitude, east positive */
+    double radius_m;       /**< [m] from the Moon's centre */
+    double rotation_radps; /**< [rad/s] Moon rotation about MCI +z */
+} tgt_site_t;
+
+/** The world the predictor flies and the gate it stops at. */
+typedef struct {
+    double gm_m3ps2;        /**< [m^3/s^2] */
+    double exhaust_vel_mps; /**< [m/s] mass flow = thrust / this */
+    double gate_alt_m;      /**< [m] the phase ends at this altitude ... */
+    double gate_speed_mps;  /**< [m/s] ... or at this speed */
+} tgt_model_t;
+
+/** The state the prediction starts from. */
+typedef struct {
+    double t_s;        /**< [s] time of the state */
+    vec3_t r_mci_m;    /**< [m] */
+    vec3_t v_mci_mps;  /**< [m/s] */
+    double alt_m;      /**< [m] the law's altitude above the surface */
+    double mass_kg;    /**< [kg] the law's mass */
+} tgt_start_t;
+
+typedef struct {
+    bool reached;      /**< the gate was reached within TGT_PRED_STEPS_MAX */
+    double t_s;        /**< [s] gate time */
+    vec3_t r_mci_m;    /**< [m] */
+    vec3_t v_mci_mps;  /**< [m/s] */
+    double alt_m;      /**< [m] */
+    double mass_kg;    /**< [kg] */
+} tgt_gate_t;
+
+typedef struct {
+    bool valid;              /**< a solve has been made */
+    bool frozen;             /**< below TGT_FREEZE_S: corrections held */
+    bool down_frozen;        /**< below TGT_DOWN_FREEZE_S: the hump held */
+    double t_solve_s;        /**< [s] time of the last solve */
+    double hump_m;           /**< [m] downrange corrector A */
+    vec3_t lat_acc_mci_mps2; /**< [m/s^2] crossrange corrector */
+    double tgo_s;            /**< [s] predicted time to the gate at the last solve */
+    double miss_down_m;      /**< [m] predicted downrange miss at the last solve (positive: gate short) */
+    double miss_cross_m;     /**< [m] predicted crossrange miss (positive: target along r x v) */
+} tgt_state_t;
+
+/** The target's MCI position at time t_s (rotating Moon). */
+vec3_t tgt_site_mci(const tgt_site_t *s, double t_s);
+void tgt_reset(tgt_state_t *st);
+/** Flies the main-braking law (copy of its state bs) with the hump A from s0 to the gate. Returns
+ *  false when the law fails (bad input) or a value is not finite. */
+bool tgt_predict_gate(const tgt_model_t *m, const braking_config_t *bc, const braking_state_t *bs,
+                      const tgt_start_t *s0, double hump_m, tgt_gate_t *out);
+/** Downrange and crossrange miss of a predicted gate (see above), for a fast adjustment that
+ *  travels travel_m horizontally down the track in dur_s; the track's normal is normal_ref (the
+ *  orbit normal r x v at the solve, any length), downrange = normal x up at the gate. */
+void tgt_miss(const tgt_site_t *site, const tgt_gate_t *g, vec3_t normal_ref, double travel_m, double dur_s,
+              double *down_m, double *cross_m);
+/** Re-solve when TGT_PERIOD_S has passed since the last one (or none was made). Returns false
+ *  (st untouched) when a prediction fails. */
+bool tgt_update(const tgt_model_t *m, const tgt_site_t *site, const braking_config_t *bc, const braking_state_t *bs,
+                const fastadj_limits_t *fl, const tgt_start_t *s0, tgt_state_t *st);
+
+#endif /* FSW_TARGETING_H */

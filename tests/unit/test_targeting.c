@@ -1,0 +1,150 @@
+/** Unit tests of fsw/targeting: the rotating target, the gate predictor against the law's own
+ *  gate, the miss geometry, the corrector's signs and its re-solve period. */
+#include "test_util.h"
+
+#include "fsw/fsw.h"
+#include "fsw/targeting.h"
+
+typedef struct {
+    fsw_config_t c;
+    tgt_model_t m;
+    tgt_site_t site;
+    fastadj_limits_t fl;
+    tgt_start_t s0;
+} fixture_t;
+
+/** The default mission at perilune: site on +x rotated back by the downrange, velocity north. */
+static fixture_t fixture(void)
+{
+    fixture_t f;
+    fsw_config_default(&f.c);
+    f.m.gm_m3ps2 = f.c.moon_gm_m3ps2;
+    f.m.exhaust_vel_mps = f.c.exhaust_vel_mps;
+    f.m.gate_alt_m = f.c.braking_end_alt_m;
+    f.m.gate_speed_mps = f.c.braking.gate_speed_mps;
+    f.site.lat_deg = 12.672;
+    f.site.lon_deg = 0.0;
+    f.site.radius_m = f.c.moon_radius_m + f.c.site_elevation_m;
+    f.site.rotation_radps = 0.0;
+    f.fl = fastadj_limits(&f.c.fast_adjustment, f.c.thrust_min_N, f.c.thrust_max_N, f.c.slew_rate_dps,
+                          f.c.fast_end_alt_m);
+    const double rp = f.c.moon_radius_m + 15000.0;
+    const double a = f.c.moon_radius_m + 57500.0;
+    f.s0.t_s = 0.0;
+    f.s0.r_mci_m = vec3_make(rp, 0.0, 0.0);
+    f.s0.v_mci_mps = vec3_make(0.0, 0.0, sqrt(f.c.moon_gm_m3ps2 * ((2.0 / rp) - (1.0 / a))));
+    f.s0.alt_m = 15000.0 - f.c.site_elevation_m;
+    f.s0.mass_kg = f.c.mass0_kg;
+    return f;
+}
+
+static void test_site_rotates_with_the_moon(void **s)
+{
+    (void)s;
+    tgt_site_t site = {44.12, -19.51, 1734372.0, 2.6617e-6};
+    const vec3_t p0 = tgt_site_mci(&site, 0.0);
+    const vec3_t p1 = tgt_site_mci(&site, 100.0);
+    assert_near(vec3_norm(p0), 1734372.0, 1e-6);
+    assert_near(p0.z, p1.z, 1e-6);                                     /* about +z */
+    assert_near(vec3_norm(vec3_sub(p1, p0)) / 100.0, 3.31, 0.01);     /* ~3.3 m/s at 44 N */
+    site.rotation_radps = 0.0;
+    assert_near(vec3_norm(vec3_sub(tgt_site_mci(&site, 100.0), p0)), 0.0, 1e-9);
+}
+
+static void test_prediction_reaches_the_gate(void **s)
+{
+    (void)s;
+    const fixture_t f = fixture();
+    braking_state_t bs;
+    braking_reset(&bs);
+    tgt_gate_t g;
+    assert_true(tgt_predict_gate(&f.m, &f.c.braking, &bs, &f.s0, 0.0, &g));
+    assert_true(g.reached);
+    assert_near(g.t_s, 416.0, 3.0);                                  /* the optimum's 416 s */
+    assert_true((g.alt_m <= f.m.gate_alt_m + 60.0) && (g.alt_m >= f.m.gate_alt_m - 60.0));
+    assert_near(vec3_norm(g.v_mci_mps), 57.0, 2.0);
+    assert_near(f.s0.mass_kg - g.mass_kg, 1061.2, 5.0);                 /* the optimum's 1061 kg */
+    const double angle_deg = vec3_angle(g.r_mci_m, f.s0.r_mci_m) * FSW_DEG_PER_RAD;
+    assert_near(angle_deg, 12.67, 0.02);                             /* the optimum's downrange */
+}
+
+static void test_miss_geometry(void **s)
+{
+    (void)s;
+    const fixture_t f = fixture();
+    tgt_gate_t g = {true, 0.0, vec3_make(f.site.radius_m + 3000.0, 0.0, 0.0), vec3_make(0.0, 0.0, 50.0), 3000.0,
+                    1300.0};
+    tgt_site_t site = f.site;
+    const double dlat_deg = (1000.0 / site.radius_m) * FSW_DEG_PER_RAD;
+    site.lat_deg = dlat_deg;
+    site.lon_deg = (-500.0 / site.radius_m) * FSW_DEG_PER_RAD;
+    double down;
+    double cross;
+    tgt_miss(&site, &g, vec3_cross(g.r_mci_m, g.v_mci_mps), 200.0, 10.0, &down, &cross);
+    assert_near(down, 800.0, 1.0);   /* 1000 m ahead, less the fast adjustment's 200 m */
+    assert_near(cross, 500.0, 1.0);  /* r x v = x x z = -y: the site at -y is +500 */
+}
+
+static void test_corrector_signs_and_period(void **s)
+{
+    (void)s;
+    fixture_t f = fixture();
+    braking_state_t bs;
+    braking_reset(&bs);
+    tgt_state_t st;
+    tgt_reset(&st);
+    f.site.lat_deg = 12.672 + 0.05;  /* 1.5 km beyond the nominal */
+    f.site.lon_deg = 0.03;           /* ~0.9 km east: +y, opposite r x v */
+    assert_true(tgt_update(&f.m, &f.site, &f.c.braking, &bs, &f.fl, &f.s0, &st));
+    assert_true(st.valid);
+    assert_true(st.miss_down_m > 1000.0);
+    assert_true(st.miss_cross_m < -500.0);
+    assert_true(st.lat_acc_mci_mps2.y > 0.0);   /* toward the site */
+    assert_true(fabs(st.hump_m) > 1.0);
+    const tgt_state_t before = st;
+    f.s0.t_s = 1.0;                              /* inside the period: no re-solve */
+    assert_true(tgt_update(&f.m, &f.site, &f.c.braking, &bs, &f.fl, &f.s0, &st));
+    assert_near(st.t_solve_s, before.t_solve_s, 0.0);
+    assert_near(st.hump_m, before.hump_m, 0.0);
+}
+
+static void test_bad_state_refused(void **s)
+{
+    (void)s;
+    fixture_t f = fixture();
+    braking_state_t bs;
+    braking_reset(&bs);
+    tgt_state_t st;
+    tgt_reset(&st);
+    f.s0.v_mci_mps.x = NAN;
+    assert_false(tgt_update(&f.m, &f.site, &f.c.braking, &bs, &f.fl, &f.s0, &st));
+    assert_false(st.valid);
+}
+
+static void test_fast_adjustment_travel(void **s)
+{
+    (void)s;
+    const fixture_t f = fixture();
+    double travel;
+    double dur;
+    fastadj_travel(&f.fl, 1.63, 3000.0, 30.6, -48.1, 1339.0, &travel, &dur);
+    assert_true((travel > 100.0) && (travel < 400.0)); /* 30.6 m/s nulled in ~13 s */
+    assert_near(dur, 13.0, 3.0);
+    double t2;
+    double d2;
+    fastadj_travel(&f.fl, 1.63, 3000.0, 40.0, -48.1, 1339.0, &t2, &d2);
+    assert_true(t2 > travel);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_site_rotates_with_the_moon),
+        cmocka_unit_test(test_prediction_reaches_the_gate),
+        cmocka_unit_test(test_miss_geometry),
+        cmocka_unit_test(test_corrector_signs_and_period),
+        cmocka_unit_test(test_bad_state_refused),
+        cmocka_unit_test(test_fast_adjustment_travel),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
