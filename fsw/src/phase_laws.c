@@ -111,8 +111,10 @@ static braking_input_t braking_input(const fsw_state_t *st, const nav_derived_t 
     return bi;
 }
 
-/** Main braking's targeting (targeting.h): re-solved every TGT_PERIOD_S from this step's state. */
-static bool run_targeting(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav)
+/** Main braking's targeting (targeting.h): re-solved every TGT_PERIOD_S from this step's state.
+ *  A failed prediction (a state the law refuses, a mass estimate used up) is not a guidance
+ *  failure: the table flies on with the hump held and no lateral correction. */
+static void run_targeting(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav)
 {
     const tgt_model_t m = {cfg->moon_gm_m3ps2, cfg->exhaust_vel_mps, cfg->braking_end_alt_m,
                            cfg->braking.gate_speed_mps};
@@ -122,15 +124,17 @@ static bool run_targeting(const fsw_config_t *cfg, fsw_state_t *st, const nav_de
                                                cfg->slew_rate_dps, cfg->fast_end_alt_m);
     const tgt_start_t s0 = {st->t_last_s, nav->r_mci_m, nav->v_mci_mps,
                             est_track_alt(&st->est, nav->geometric_alt_m, nav->alt_m), est_law_mass(&st->est)};
-    return tgt_update(&m, &site, &cfg->braking, &st->braking, &fl, &s0, &st->targeting);
+    if (!tgt_update(&m, &site, &cfg->braking, &st->braking, &fl, &s0, &st->targeting)) {
+        st->targeting.lat_acc_mci_mps2 = vec3_make(0.0, 0.0, 0.0);
+    }
 }
 
 static bool run_braking(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav, fsw_command_t *cmd)
 {
-    bool ok = run_targeting(cfg, st, nav);
+    run_targeting(cfg, st, nav);
     const braking_input_t bi = braking_input(st, nav);
     braking_output_t bo;
-    ok = ok && braking_step(&cfg->braking, &st->braking, &bi, &bo);
+    const bool ok = braking_step(&cfg->braking, &st->braking, &bi, &bo);
     if (ok) {
         cmd->engine_on = true;
         cmd->thrust_N = bo.thrust_N;

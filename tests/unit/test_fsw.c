@@ -34,6 +34,9 @@ static int setup(void **s)
     (void)s;
     fsw_config_default(&g_cfg);
     g_cfg.nav_filter_on = 0.0; /* guidance on the model state given in the input, not the filter */
+    g_cfg.target_lat_deg = LAT + 12.672; /* the target the nominal descent from this perilune reaches */
+    g_cfg.target_lon_deg = LON;
+    g_cfg.moon_rotation_radps = 0.0;     /* the truth here does not rotate */
     memset(&g_st, 0, sizeof g_st);
     return (fsw_init(&g_cfg, &g_st) == FSW_OK) ? 0 : -1;
 }
