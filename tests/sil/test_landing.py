@@ -42,7 +42,9 @@ BRIEF_GATES = {
 # bit-identical unless a behaviour change is deliberate and named; so the bounds are tight (0.5 kg,
 # 0.04 %; 0.5 s) and a change of guidance that moves them must update these numbers with its new
 # measurement, instead of passing unnoticed inside a wide band.
-MEASURED = {"sil/scenarios/default.toml": (1161.256, 514.306), "sil/scenarios/west_light.toml": (1111.942, 496.404)}
+# Branch targeting (issue 13): main braking re-solves toward the target (before: 1161.256 kg /
+# 514.306 s and 1111.942 kg / 496.404 s).
+MEASURED = {"sil/scenarios/default.toml": (1161.390, 514.546), "sil/scenarios/west_light.toml": (1115.881, 497.711)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 
