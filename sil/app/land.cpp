@@ -137,11 +137,16 @@ int check_config(const std::string& path) {
   fsw_config_default(&d);
   const std::vector<harness::FswParam> params = harness::mission_params(sc, {});
   int bad = 0;
+  uint16_t rot_id = 0;
+  const bool have_rot = fsw_param_find("moon_rotation_radps", &rot_id);
   for (const auto& p : params) {
     double v = 0;
     (void)fsw_param_get(&d, p.id, &v);
-    if (v != p.value) {
-      std::printf("MISMATCH %s: fsw %.17g, scenario %.17g\n", fsw_param_info(p.id)->name, v, p.value);
+    // The Moon's rate: the mission number is the scenario's declared one (the upload is the rate the
+    // plant flies, forced to 0 by harness::sensor_scenario until the plant rotates).
+    const double want = (have_rot && p.id == rot_id) ? sc.moon.rotation_rate_radps : p.value;
+    if (v != want) {
+      std::printf("MISMATCH %s: fsw %.17g, scenario %.17g\n", fsw_param_info(p.id)->name, v, want);
       ++bad;
     }
   }
