@@ -36,6 +36,9 @@ std::vector<FswParam> mission_params(const sil::Scenario& sc, const std::vector<
       {param_id("thrust_max_N"), sc.vehicle.thrust_max_N},
       {param_id("braking.thrust_N"), sc.vehicle.thrust_max_N},
       {param_id("slew_rate_dps"), sc.vehicle.slew_rate_dps},
+      // The landing target (issue 13): the scenario's site.
+      {param_id("target.lat_deg"), sc.site.lat_deg},
+      {param_id("target.lon_deg"), sc.site.lon_deg},
       {param_id("moon_rotation_radps"), sc.moon.rotation_rate_radps},  // plant and fsw fly one Moon
   };
   for (const std::string& o : overrides) {

@@ -141,8 +141,9 @@ int check_config(const std::string& path) {
   for (const auto& p : params) {
     double v = 0;
     (void)fsw_param_get(&d, p.id, &v);
-    if (v != p.value) {
-      std::printf("MISMATCH %s: fsw %.17g, scenario %.17g\n", fsw_param_info(p.id)->name, v, p.value);
+    const double want = p.value;
+    if (v != want) {
+      std::printf("MISMATCH %s: fsw %.17g, scenario %.17g\n", fsw_param_info(p.id)->name, v, want);
       ++bad;
     }
   }

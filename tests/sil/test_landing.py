@@ -47,9 +47,10 @@ BRIEF_GATES = {
 # Named behaviour changes: issue 13 section 3 (quintic descent law by default), issue 12 section 3
 # (the rotating Moon, 2.6617e-6 rad/s in plant and fsw; rotation_rate_radps = 0 reproduces the former
 # landings bit for bit). issue 12: the filter estimates the velocimeter beams'
-# scale factors (docs/navigation.md). MEASURED: the merged main's landings.
-MEASURED = {"sil/scenarios/default.toml": (1172.574, 533.149), "sil/scenarios/west_light.toml": (1122.020, 514.969),
-            "sil/scenarios/craters.toml": (1173.593, 535.944)}
+# scale factors (docs/navigation.md). issue 13 section 1: main braking re-solves toward
+# the target (targeting.c). MEASURED: the merged main's landings.
+MEASURED = {"sil/scenarios/default.toml": (1172.857, 533.447), "sil/scenarios/west_light.toml": (1125.615, 515.748),
+            "sil/scenarios/craters.toml": (1173.949, 534.628)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 

@@ -34,6 +34,7 @@
 #include "fsw/quat.h"
 #include "fsw/quintic_law.h"
 #include "fsw/table.h"
+#include "fsw/targeting.h"
 #include "fsw/vec3.h"
 
 /* ---- status and fault bits (out->status, out->faults) ---- */
@@ -91,6 +92,8 @@ typedef struct {
     double moon_gm_m3ps2;      /**< [m^3/s^2] */
     double moon_radius_m;      /**< [m] mean radius */
     double site_elevation_m;   /**< [m] nominal site height above the mean radius (geometric altitude) */
+    double target_lat_deg;     /**< [deg] landing target, Moon-fixed latitude */
+    double target_lon_deg;     /**< [deg] landing target, Moon-fixed longitude (east positive) */
     double moon_rotation_radps; /**< [rad/s] the Moon's rotation about MCI z: the filter's omega, guidance
                                      relative to the ground, the held targets turn with the surface */
     /* Vehicle */
@@ -145,7 +148,6 @@ typedef struct {
     double nav_filter_on;      /**< [-] >= 0.5: the onboard filter from the raw sensors (flight); else the
                                     solution given in fsw_input_t (guidance tests on a point-mass model) */
     nav_filter_config_t nav_filter; /**< the filter and the sensor geometry (nav_filter.h) */
-    double reserved_params[2];      /**< [-] ids 105-106: placeholders for rows other branches add (no effect) */
 } fsw_config_t;
 
 typedef struct {
@@ -250,6 +252,7 @@ typedef struct {
     double dr_t_s;             /**< [s] time of the propagated state */
     /* laws */
     braking_state_t braking;
+    tgt_state_t targeting;     /**< main braking's predictor-corrector toward the target (targeting.h) */
     fastadj_state_t fastadj;
     bool fast_fallback;        /**< fast adjustment: the law found no feasible pitch; quintic fallback flies */
     throttle_state_t quintic;  /**< the quintic law (hover hold, fast-adjustment fallback) */
