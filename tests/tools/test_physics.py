@@ -88,11 +88,22 @@ def test_plant_matches_polar_equations_after_main_braking(steps):
     # main braking stays in the orbit plane up to the navigation's out-of-plane error (issue 12: the
     # filter's uplinked start is 30 m off per axis; measured 0.0033; < 1e-9 on the old noiseless nav)
     assert oop < 0.01
-    err = np.linalg.norm(pos - plant)
-    print(f"plant vs polar equations after main braking ({t_end:.2f} s): {err:.3e} m")
-    # < 1 m while guidance flew exactly in the plane; on the filter (issue 12) its out-of-plane
-    # navigation error steers the thrust 0.0033 out of the plane the polar equations model: 3.3 m
+    # Compared in the orbit plane: the planar formulation cannot carry what the out-of-plane thrust
+    # does across the plane (issue 12: the filter's out-of-plane navigation error; issue 13: the
+    # targeting's crossrange correction, 12.8 m across after braking); in the plane its effect is
+    # second order (the radius changes by (across)^2 / 2r: 5e-5 m).
+    r0 = _vec(steps[0], ("rx_m", "ry_m", "rz_m"))
+    v0 = _vec(steps[0], ("vx_mps", "vy_mps", "vz_mps"))
+    n = np.cross(r0, v0)
+    n /= np.linalg.norm(n)
+    d = pos - plant
+    err = np.linalg.norm(d - (d @ n) * n)
+    print(f"plant vs polar equations after main braking ({t_end:.2f} s): {err:.3e} m in the plane, "
+          f"{abs(d @ n):.3e} m across")
+    # < 1 m while guidance flew exactly in the plane; measured 3.3 m (3-D) on the filter before the
+    # targeting
     assert err < 5.0
+    assert abs(d @ n) < 50.0  # the crossrange correction of a 30 m uplink error
 
 
 def test_dropping_centripetal_and_coriolis_terms_is_detected(steps):
