@@ -39,6 +39,7 @@ void eskf_config_default(eskf_config_t *cfg)
     cfg->accel_sf_tau_s = 10.0;
     cfg->imu_dv_max_mps = 0.5;                  /* 25 m/s^2 over 20 ms: 4x the engine's most */
     cfg->imu_dth_max_rad = 0.02;                /* 57 deg/s over 20 ms */
+    cfg->imu_hold_sigma_frac = 0.5;             /* a held sample: the thrust may change 7500 -> 1500 N, the axis 10 deg/s */
     cfg->star_sigma_rad = 10.0 * arcsec;        /* docs/sensors.md: 10 arcsec per axis */
     cfg->range_beam_b = vec3_make(0.70710678118654752, 0.0, -0.70710678118654752);
     cfg->range_sigma_m = 0.1;                   /* docs/sensors.md: 0.1 m + 0.1 % of range */
@@ -80,7 +81,8 @@ static bool eskf_config_noise_ok(const eskf_config_t *c)
            eskf_nonneg(c->accel_sf_frac) && eskf_nonneg(c->accel_sf_tau_s) && eskf_pos(c->star_sigma_rad) &&
            eskf_pos(c->range_sigma_m) && eskf_nonneg(c->range_sigma_frac) && eskf_nonneg(c->range_bias_sigma_m) &&
            eskf_nonneg(c->terrain_sigma_m) && eskf_nonneg(c->terrain_sigma_frac) && eskf_pos(c->vel_sigma_mps) &&
-           eskf_nonneg(c->vel_sigma_frac) && eskf_pos(c->vel_scale_sigma_frac);
+           eskf_nonneg(c->vel_sigma_frac) && eskf_pos(c->vel_scale_sigma_frac) &&
+           eskf_nonneg(c->imu_hold_sigma_frac) && (c->imu_hold_sigma_frac <= 10.0);
 }
 
 bool eskf_config_validate(const eskf_config_t *cfg)
@@ -253,6 +255,27 @@ static void eskf_add_q(const eskf_config_t *cfg, mat_nn_t *p, const ins_aux_t *a
     }
 }
 
+/**
+ * A held IMU sample (eskf_propagate) is not the motion of the step: its error is systematic over a
+ * run of held steps (the engine's thrust and axis keep changing), so its 1-sigma grows linearly,
+ * sigma_n = frac |held| n, in velocity and attitude: the variance grows by (frac |held|)^2 (2n - 1)
+ * on step n. Without it the covariance stays that of a measured IMU and the sensors that come back
+ * after an outage are gated out against an estimate that is off (3 s in fast adjustment: 0.56 m/s
+ * against a 3-sigma of 0.19).
+ */
+static void eskf_add_q_held(const eskf_config_t *cfg, eskf_state_t *st)
+{
+    if (st->imu_held_run > 0u) {
+        const double n2 = (2.0 * (double)st->imu_held_run) - 1.0;
+        const double sv = cfg->imu_hold_sigma_frac * vec3_norm(st->dv_hold_b_mps);
+        const double sth = cfg->imu_hold_sigma_frac * vec3_norm(st->dth_hold_b_rad);
+        for (size_t i = 0u; i < 3u; i++) {
+            st->p.a[ESKF_IV + i][ESKF_IV + i] += sv * sv * n2;
+            st->p.a[ESKF_ITH + i][ESKF_ITH + i] += sth * sth * n2;
+        }
+    }
+}
+
 static bool eskf_cov_ok(const mat_nn_t *p)
 {
     bool ok = true;
@@ -280,9 +303,11 @@ bool eskf_propagate(const eskf_config_t *cfg, eskf_state_t *st, double t_s, vec3
     if (imu_ok) {
         st->dv_hold_b_mps = dv_b_mps;
         st->dth_hold_b_rad = dtheta_b_rad;
+        st->imu_held_run = 0u;
     } else {
         st->status |= ESKF_FS_IMU_HELD;
         st->n_imu_held += 1u;
+        st->imu_held_run = (st->imu_held_run < 1000000u) ? (st->imu_held_run + 1u) : st->imu_held_run;
     }
     const bool ok = ((st->status & ESKF_FS_INIT) != 0u) &&
                     ins_propagate(&icfg, &st->nom, st->dv_hold_b_mps, st->dth_hold_b_rad, t_s - st->nom.t_s, &aux);
@@ -293,6 +318,7 @@ bool eskf_propagate(const eskf_config_t *cfg, eskf_state_t *st, double t_s, vec3
         eskf_make_phi(cfg, &st->nom, &aux, &phi);
         eskf_phi_both(&st->p, &phi);
         eskf_add_q(cfg, &st->p, &aux);
+        eskf_add_q_held(cfg, st);
         if (!eskf_cov_ok(&st->p)) {
             st->status |= ESKF_FS_COV_BAD;
         }

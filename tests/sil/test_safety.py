@@ -82,8 +82,8 @@ def test_contact_in_main_braking_without_nav_cuts_the_engine(bare_fsw, landing_l
     contact_withheld(bare_fsw, last, last.step + 11)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 12: every raw measurement invalid for 2.5 s in coarse avoidance; on "
-                   "the filter the resumed landing misses gates (not analysed yet)")
+# Passes since the filter's covariance grows while it flies on a held IMU sample (eskf_add_q_held):
+# before, the sensors that came back were gated out against an estimate that had drifted.
 def test_nav_loss_in_coarse_avoidance_holds_then_resumes_and_lands(tmp_path):
     # 2.5 s without navigation in the middle of coarse avoidance (t = 429 .. 477 s): safe hold after
     # the 1 s timeout, left after 1 s of good navigation, coarse avoidance resumed; the landing is safe.

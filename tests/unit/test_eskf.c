@@ -795,6 +795,40 @@ static void test_fault_imu_spike(void **st)
     }
 }
 
+/* The velocity 1-sigma after 500 good steps and 150 with the IMU invalid, and the worst error ratio. */
+static double imu_outage_sigma(double hold_frac, sim_t *s)
+{
+    sim_terminal(s, 25u);
+    s->c.imu_hold_sigma_frac = hold_frac;
+    sim_run(s, 500);
+    for (int i = 0; i < 150; i++) {
+        sim_measure(s);
+        s->in.imu_valid = false;
+        assert_true(eskf_step(&s->c, &s->st, &s->in));
+        assert_true((s->st.status & ESKF_FS_IMU_HELD) != 0u);
+    }
+    assert_int_equal(s->st.imu_held_run, 150);
+    return sqrt(s->st.p.a[ESKF_IV][ESKF_IV]);
+}
+
+static void test_fault_imu_outage_3s(void **st)
+{
+    (void)st;
+    sim_t s;
+    /* 3 s without the IMU (every sample invalid, the other sensors measuring): the filter flies the
+     * last good sample, and its velocity covariance grows as that sample's error (linearly in time);
+     * with the growth switched off it stays that of a measured IMU */
+    const double sv_off = imu_outage_sigma(0.0, &s);
+    const double sv = imu_outage_sigma(0.5, &s);
+    assert_true(sv > 2.0 * sv_off);
+    assert_errors_within(&s, 4.0);
+    sim_run(&s, 1);
+    assert_int_equal(s.st.imu_held_run, 0);
+    sim_run(&s, 499);
+    assert_true(vel_err(&s) < 0.05); /* 10 s after the IMU is back */
+    assert_errors_within(&s, 4.0);
+}
+
 static void test_fault_lying_range_50m_step(void **st)
 {
     (void)st;
@@ -1130,6 +1164,7 @@ int main(void)
         cmocka_unit_test(test_fault_velocimeter_beam_lost),
         cmocka_unit_test(test_fault_star_outage_30s),
         cmocka_unit_test(test_fault_imu_spike),
+        cmocka_unit_test(test_fault_imu_outage_3s),
         cmocka_unit_test(test_fault_lying_range_50m_step),
         cmocka_unit_test(test_stale_and_out_of_order),
         cmocka_unit_test(test_all_sensors_step),

@@ -113,6 +113,8 @@ typedef struct {
     double accel_sf_tau_s;    /**< [s] correlation time given to that error */
     double imu_dv_max_mps;    /**< [m/s] largest plausible |dv| of one step */
     double imu_dth_max_rad;   /**< [rad] largest plausible |dtheta| of one step */
+    double imu_hold_sigma_frac; /**< [-] a held (replaced) IMU sample is uncertain by this fraction of
+                                     itself, 1-sigma, growing linearly over consecutive held steps */
     double star_sigma_rad;    /**< [rad] star tracker 1-sigma per axis */
     vec3_t range_beam_b;      /**< [-] unit range beam, body */
     double range_sigma_m;     /**< [m] range noise, constant part (1-sigma) */
@@ -202,6 +204,7 @@ typedef struct {
     eskf_channel_t ch[ESKF_CHANNELS];
     uint32_t status;        /**< ESKF_FS_* */
     uint32_t n_imu_held;
+    uint32_t imu_held_run;  /**< consecutive steps flown on the held IMU sample (0: the last was good) */
     uint32_t n_time_refused;
     uint32_t n_resets;
     uint32_t n_vel_widened;  /**< steps whose beams widened the velocity covariance */
