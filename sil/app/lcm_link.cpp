@@ -312,16 +312,20 @@ void LcmFsw::after_observe(long k, double t_s, int phase, const sil::Plant& plan
   tr.engine_on = x.engine_on;
   tr.thrust_N = x.thrust_N;
   tr.alt_m = plant.altitude_m();
+  // Relative to the rotating ground (docs/telemetry.md): the speeds of the velocity relative to the
+  // surface (v - omega z x r), latitude/longitude and east/north of the Moon-fixed (MCMF) position.
   const sil::Vec3 upv = x.r_mci_m.normalized();
-  tr.vz_mps = x.v_mci_mps.dot(upv);
-  tr.hspeed_mps = (x.v_mci_mps - tr.vz_mps * upv).norm();
+  const sil::Vec3 v_ground = plant.ground_velocity_mci_mps();
+  tr.vz_mps = v_ground.dot(upv);
+  tr.hspeed_mps = (v_ground - tr.vz_mps * upv).norm();
+  const sil::Vec3 r_mcmf = plant.position_mcmf_m();
   double lat = 0, lon = 0;
-  sil::latlon_from_vector(x.r_mci_m, &lat, &lon);
+  sil::latlon_from_vector(r_mcmf, &lat, &lon);
   tr.lat_deg = lat * 180.0 / M_PI;
   tr.lon_deg = lon * 180.0 / M_PI;
-  const sil::SiteFrame& site = plant.terrain().frame();  // the plant's own site frame
-  tr.east_m = x.r_mci_m.dot(site.east);
-  tr.north_m = x.r_mci_m.dot(site.north);
+  const sil::SiteFrame& site = plant.terrain().frame();  // the plant's own site frame (MCMF axes)
+  tr.east_m = r_mcmf.dot(site.east);
+  tr.north_m = r_mcmf.dot(site.north);
   tr.touched_down = plant.touchdown().happened;
   bus_.publish("SIL_TRUTH", tr);
 }
