@@ -172,7 +172,7 @@ def test_site_frame_and_hazard_table(log, rj):
     sites = landing_log.site_points(log)
     assert len(sites) == 2
     fine = [p for s, r, p in sites if r is not None and r.kind == 2][0]
-    td = log.truth["r_mci_m"][-1]
+    td = log.truth["r_mcmf_m"][-1]  # Moon-fixed, as the sites
     # The log's site is where the flight software placed it (its image centre + the offsets), the
     # report's where the camera saw it: since issue 12 they differ by the navigation's horizontal error
     # at the image (the flight software lands on the true site, 0.6 m in the default landing).

@@ -47,6 +47,51 @@ LCM_INTERNAL = ("LCM_SELF_TEST",)
 
 # Time of a message: every lander type starts with utime [us] of simulated time.
 US_PER_S = 1e6
+# The flight parameter that carries the Moon's rotation rate (fsw/include/fsw/param_table.h, id 107,
+# "moon_rotation_radps"); the harness uploads the scenario's rate on SIL_FSW_PARAMS and refuses a flight
+# rate other than the plant's, so the log's upload gives the rate the plant flew.
+MOON_RATE_PARAM_ID = 107
+PARAM_TABLE_H = ROOT / "fsw" / "include" / "fsw" / "param_table.h"
+
+
+def default_moon_rate_radps(path=PARAM_TABLE_H):
+    """[rad/s] the flight software's default moon_rotation_radps (param_table.h), for a log without the upload."""
+    import re
+    m = re.search(r'X\(\s*%d\s*,\s*"moon_rotation_radps"\s*,[^,]*,\s*\(([^)]*)\)' % MOON_RATE_PARAM_ID,
+                  pathlib.Path(path).read_text())
+    if m is None:
+        raise LogError(f"{path}: no moon_rotation_radps (id {MOON_RATE_PARAM_ID}) in the parameter table")
+    return float(m.group(1))
+
+
+def moon_rate_from_uploads(uploads):
+    """([rad/s] Moon rotation rate, source) from the last SIL_FSW_PARAMS that carries id 107."""
+    for u in reversed(uploads):
+        for i in range(max(0, min(int(u.count), len(u.id)))):
+            if int(u.id[i]) == MOON_RATE_PARAM_ID:
+                return float(u.value[i]), "SIL_FSW_PARAMS moon_rotation_radps"
+    return default_moon_rate_radps(), "flight default (no SIL_FSW_PARAMS moon_rotation_radps in the log)"
+
+
+def mcmf_of(omega_radps, t_s, v_mci):
+    """Moon-fixed (MCMF) components at time(s) t_s of MCI vector(s) v (..., 3): Rz(-omega t) v
+    (sil/include/sil/moon_frame.hpp; MCMF = MCI at t = 0)."""
+    v = np.asarray(v_mci, dtype=float)
+    a = -omega_radps * np.asarray(t_s, dtype=float)
+    c, s = np.cos(a), np.sin(a)
+    out = np.array(v, dtype=float, copy=True)
+    out[..., 0] = c * v[..., 0] - s * v[..., 1]
+    out[..., 1] = s * v[..., 0] + c * v[..., 1]
+    return out
+
+
+def ground_velocity_mci(omega_radps, r_mci_m, v_mci_mps):
+    """[m/s] velocity relative to the rotating ground, MCI axes: v - omega z x r."""
+    r, v = np.asarray(r_mci_m, dtype=float), np.asarray(v_mci_mps, dtype=float)
+    out = np.array(v, dtype=float, copy=True)
+    out[..., 0] += omega_radps * r[..., 1]
+    out[..., 1] -= omega_radps * r[..., 0]
+    return out
 
 
 class LogError(Exception):
@@ -176,17 +221,18 @@ def assemble_maps(chunks):
 
 @dataclass
 class SiteFrame:
-    """The landing site's local tangent frame of SIL_TRUTH.east_m/north_m (recovered from the truth)."""
+    """The landing site's local tangent frame of SIL_TRUTH.east_m/north_m (recovered from the truth's
+    Moon-fixed positions): its axes are MCMF, fixed to the ground."""
     lat_deg: float
     lon_deg: float
-    east: np.ndarray   # unit vectors, MCI
+    east: np.ndarray   # unit vectors, MCMF
     north: np.ndarray
     up: np.ndarray
-    residual_m: float  # worst |r.east - east_m|, |r.north - north_m| over every truth sample
+    residual_m: float  # worst |r.east - east_m|, |r.north - north_m| over every truth sample (r: MCMF)
 
-    def project(self, p_mci_m):
-        """(east_m, north_m) of MCI points (..., 3)."""
-        p = np.asarray(p_mci_m, dtype=float)
+    def project(self, p_mcmf_m):
+        """(east_m, north_m) of Moon-fixed (MCMF) points (..., 3)."""
+        p = np.asarray(p_mcmf_m, dtype=float)
         return p @ self.east, p @ self.north
 
 
@@ -200,8 +246,9 @@ def local_frame(up):
 
 def site_frame_from_truth(truth):
     """Solve for the site (lat, lon) whose frame gives SIL_TRUTH's east/north, from the sample nearest to
-    the site, and check it on every sample. east = z x up / |z x up|, north = up x east (the plant's)."""
-    r, e, n = truth["r_mci_m"], truth["east_m"], truth["north_m"]
+    the site, and check it on every sample. east = z x up / |z x up|, north = up x east (the plant's), of
+    the Moon-fixed positions (the plant's site frame is fixed to the ground)."""
+    r, e, n = truth["r_mcmf_m"], truth["east_m"], truth["north_m"]
     i = int(np.argmin(np.hypot(e, n)))
     rx, ry, rz = r[i]
     rho, alpha = math.hypot(rx, ry), math.atan2(ry, rx)
@@ -238,6 +285,8 @@ class LandingLog:
     param_acks: list
     unknown_events: int         # events whose fingerprint is no lander type (LCM internal excluded)
     frame: SiteFrame | None
+    moon_rate_radps: float      # [rad/s] the Moon's rotation rate (SIL_FSW_PARAMS), for MCI -> MCMF
+    moon_rate_source: str
     phase_changes: list         # [(step, t_s, phase)] from FSW_HK and FSW_COMMAND, in step order
     site_release_t_s: dict      # HAZARD_SITE seq -> time of the first SIL_SENSORS releasing it (hazard_seq >= seq)
 
@@ -328,11 +377,15 @@ def _derive(path, size, n, stats, ch, unknown):
     truth = _arrays(tr_msgs, TRUTH_FIELDS)
     for d in (hk, cmd, truth):
         d["t_s"] = d["utime"] / US_PER_S
+    omega, omega_src = moon_rate_from_uploads(ch["SIL_FSW_PARAMS"])
     if tr_msgs:
+        # Moon-fixed position and the velocity relative to the ground, each at its own sample's time.
+        truth["r_mcmf_m"] = mcmf_of(omega, truth["t_s"], truth["r_mci_m"])
+        truth["v_ground_mci_mps"] = ground_velocity_mci(omega, truth["r_mci_m"], truth["v_mci_mps"])
         ax, up = truth["axis_mci"], truth["r_mci_m"] / np.linalg.norm(truth["r_mci_m"], axis=1)[:, None]
         # thrust axis angle from the local vertical (radial up) [deg]
         truth["tilt_deg"] = np.degrees(np.arctan2(np.linalg.norm(np.cross(ax, up), axis=1), np.sum(ax * up, axis=1)))
-        truth["speed_mps"] = np.linalg.norm(truth["v_mci_mps"], axis=1)
+        truth["speed_mps"] = np.linalg.norm(truth["v_ground_mci_mps"], axis=1)  # relative to the ground
     frame = site_frame_from_truth(truth) if tr_msgs else None
     if frame is not None and frame.residual_m > 1.0:
         frame = None  # the truth's east/north are not the frame we assume: draw nothing in it
@@ -342,7 +395,8 @@ def _derive(path, size, n, stats, ch, unknown):
                       truth_last=tr_msgs[-1] if tr_msgs else None, requests=ch["FSW_IMAGE_REQUEST"],
                       sites=ch["HAZARD_SITE"], maps=assemble_maps(ch["SIL_ELEVATION_MAP"]),
                       safety_maps=ch["HAZARD_SAFETY_MAP"], summary=summary, param_acks=ch["FSW_PARAM_ACK"],
-                      unknown_events=unknown, frame=frame, phase_changes=phase_changes(hk, cmd),
+                      unknown_events=unknown, frame=frame, moon_rate_radps=omega, moon_rate_source=omega_src,
+                      phase_changes=phase_changes(hk, cmd),
                       site_release_t_s=site_releases(ch["SIL_SENSORS"], ch["HAZARD_SITE"]))
 
 
@@ -377,10 +431,17 @@ def phase_changes(hk, cmd):
     return out
 
 
+def request_centre_mcmf(log, r):
+    """[m] Moon-fixed (MCMF) centre of an image request: its MCI centre turned at the request's time."""
+    return mcmf_of(log.moon_rate_radps, r.utime / US_PER_S, np.array(r.center_mci_m))
+
+
 def site_points(log):
-    """For each HAZARD_SITE: (site message, request, chosen site MCI or None). The site is the map
+    """For each HAZARD_SITE: (site message, request, chosen site MCMF or None). The site is the map
     centre moved by (east_m, north_m) along the map's east/north (SIL_ELEVATION_MAP when present, else the
-    plant's east/north at the request centre), back onto the centre's sphere (sil/app/harness.cpp)."""
+    plant's east/north at the request centre), back onto the centre's sphere (sil/app/harness.cpp). Moon-
+    fixed: the map's centre and axes are MCMF already (sil/include/sil/camera.hpp), the request's centre
+    is MCI at the request's time and is turned into MCMF at that time."""
     reqs = {r.request_id: r for r in log.requests}
     out = []
     for s in log.sites:
@@ -389,7 +450,7 @@ def site_points(log):
         if m is not None:
             c, east, north = m.center_mci_m, m.east_mci, m.north_mci
         elif r is not None:
-            c = np.array(r.center_mci_m)
+            c = request_centre_mcmf(log, r)
             east, north = local_frame(c)
         else:
             out.append((s, None, None))
@@ -426,41 +487,43 @@ def value_at_phase_end(arrays, key, t_s):
     return float(np.polyval(c, t_s - t[j - 1])), float(t_s - t[j - 1])
 
 
-def great_circle_m(a_mci, b_mci, radius_m):
-    """[m] great circle on a sphere of radius_m between the points radially below a and b (MCI)."""
-    a, b = np.asarray(a_mci, dtype=float), np.asarray(b_mci, dtype=float)
+def great_circle_m(a_m, b_m, radius_m):
+    """[m] great circle on a sphere of radius_m between the points radially below a and b (one frame:
+    Moon-fixed for ground points)."""
+    a, b = np.asarray(a_m, dtype=float), np.asarray(b_m, dtype=float)
     ua, ub = a / np.linalg.norm(a), b / np.linalg.norm(b)
     return float(radius_m * math.atan2(np.linalg.norm(np.cross(ua, ub)), float(ua @ ub)))
 
 
 @dataclass
 class KeyPoint:
-    """A ground point of the landing: MCI position (None when the log lacks it) and where it comes from."""
+    """A ground point of the landing: Moon-fixed (MCMF) position (None when the log lacks it) and where it
+    comes from."""
     name: str
     label: str
-    mci_m: np.ndarray | None
+    mcmf_m: np.ndarray | None
     source: str
 
 
 def _truth_at(log, t_s):
-    """(SIL_TRUTH r_mci_m at time t_s, gap [s] to the sample used): the sample at t_s, else the last one
+    """(SIL_TRUTH Moon-fixed position at time t_s, gap [s] to the sample used): the sample at t_s, else the last one
     before it (the plant publishes one at every phase change: a complete log has it exactly)."""
     t = log.truth["t_s"]
     j = int(np.searchsorted(t, t_s + 1e-6, side="right"))
     if j == 0:
         return None, None
-    return np.array(log.truth["r_mci_m"][j - 1]), float(t_s - t[j - 1])
+    return np.array(log.truth["r_mcmf_m"][j - 1]), float(t_s - t[j - 1])
 
 
 def key_points(log, names, radius_m=None):
     """{name: KeyPoint} for target, aim_point, coarse_image_center, coarse_site, fine_site, touchdown, all
-    from the log: the target is the origin of the site frame recovered from SIL_TRUTH (the scenario's
+    Moon-fixed (MCMF: each MCI position turned at its own time) and from the log: the target is the origin of the site frame recovered from SIL_TRUTH (the scenario's
     site), the aim point the truth at the end of fast adjustment, the image centre the first coarse
     FSW_IMAGE_REQUEST, the sites the last HAZARD_SITE of each kind, the touchdown the last SIL_TRUTH
     in contact. radius_m (the datum sphere; report.json target.datum_radius_m) places the target."""
     pts = {}
     fr = log.frame
-    r_td = log.truth["r_mci_m"][-1] if log.truth_last is not None and log.truth_last.touched_down else None
+    r_td = log.truth["r_mcmf_m"][-1] if log.truth_last is not None and log.truth_last.touched_down else None
     rad = radius_m if radius_m is not None else (float(np.linalg.norm(r_td)) if r_td is not None else None)
     pts["target"] = KeyPoint("target", "target (scenario site)", fr.up * rad if fr is not None and rad else None,
                              "SIL_TRUTH site frame" + ("" if radius_m is not None else " (radius: the touchdown's)"))
@@ -476,7 +539,8 @@ def key_points(log, names, radius_m=None):
     pts["aim_point"] = KeyPoint("aim_point", "aim point (end of fast adjustment)", aim, src)
     coarse = [r for r in log.requests if r.kind == 1]
     pts["coarse_image_center"] = KeyPoint("coarse_image_center", "coarse image centre (requested)",
-                                          np.array(coarse[0].center_mci_m) if coarse else None, "FSW_IMAGE_REQUEST")
+                                          request_centre_mcmf(log, coarse[0]) if coarse else None,
+                                          "FSW_IMAGE_REQUEST (MCI at the request, turned to MCMF)")
     for kind, name in ((1, "coarse_site"), (2, "fine_site")):
         sel = [p for s, r, p in site_points(log) if r is not None and r.kind == kind and p is not None]
         pts[name] = KeyPoint(name, f"chosen site ({name.split('_')[0]})", sel[-1] if sel else None, "HAZARD_SITE")

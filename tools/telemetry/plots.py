@@ -10,7 +10,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.colors import BoundaryNorm, ListedColormap  # noqa: E402
 
-from .landing_log import great_circle_m, key_points, local_frame, nav_errors  # noqa: E402
+from .landing_log import (great_circle_m, key_points, local_frame, mcmf_of, nav_errors,  # noqa: E402
+                          request_centre_mcmf)
 
 DPI = 100
 # name -> (width, height) [px] of each PNG (the tests check the files against this).
@@ -250,7 +251,7 @@ def _draw_maps(ax, log, kind, drawn):
         if m is not None:
             centre, east, north = m.center_mci_m, m.east_mci, m.north_mci
         else:
-            centre = np.array(r.center_mci_m)
+            centre = request_centre_mcmf(log, r)
             east, north = local_frame(centre)
         cls = np.frombuffer(bytes(s.cls), dtype=np.uint8).reshape(s.rows, s.cols).astype(float)
         E, N = _grid_in_site_frame(fr, centre, east, north, s.rows, s.cols, s.res_m)
@@ -268,14 +269,14 @@ def ground_points_en(log, names):
     """[(KeyPoint, east_m, north_m, distance to the target m or None)] of the key points in the log, each
     taken radially down to the target's sphere and projected into the site frame."""
     pts = key_points(log, names)
-    tgt = pts["target"].mci_m
+    tgt = pts["target"].mcmf_m
     out = []
     for k in pts.values():
-        if k.mci_m is None or tgt is None:
+        if k.mcmf_m is None or tgt is None:
             continue
-        below = k.mci_m / np.linalg.norm(k.mci_m) * np.linalg.norm(tgt)
+        below = k.mcmf_m / np.linalg.norm(k.mcmf_m) * np.linalg.norm(tgt)
         e, n = log.frame.project(below)
-        out.append((k, float(e), float(n), great_circle_m(k.mci_m, tgt, np.linalg.norm(tgt))))
+        out.append((k, float(e), float(n), great_circle_m(k.mcmf_m, tgt, np.linalg.norm(tgt))))
     return out
 
 
@@ -344,8 +345,10 @@ def plot_ground_track(log, names, drawn=None):
     a0.grid(alpha=0.3)
     _plot_near_target(axes[1], log, gp)
     drawn["key_points"] = len(gp)
-    req_en = {r.request_id: fr.project(np.array(r.center_mci_m)) for r in log.requests}
-    tgt = log.hk.get("target_mci_m")
+    req_en = {r.request_id: fr.project(request_centre_mcmf(log, r)) for r in log.requests}
+    tgt = log.hk.get("target_mci_m")  # MCI at each FSW_HK's time: Moon-fixed at that time
+    if tgt is not None and tgt.size:
+        tgt = mcmf_of(log.moon_rate_radps, log.hk["t_s"], tgt)
     targets = np.unique(np.round(tgt[np.linalg.norm(tgt, axis=1) > 0], 3), axis=0) if tgt is not None and tgt.size else []
     for ax, kind, half_m in ((axes[2], 1, 1600.0), (axes[3], 2, 60.0)):
         reqs = [r for r in log.requests if r.kind == kind]

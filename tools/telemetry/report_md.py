@@ -7,7 +7,8 @@ import math
 import numpy as np
 
 from .. import fswdefs
-from .landing_log import MAX_EXTRAP_S, US_PER_S, great_circle_m, key_points, site_points, value_at_phase_end
+from .landing_log import (MAX_EXTRAP_S, US_PER_S, great_circle_m, key_points, request_centre_mcmf, site_points,
+                          value_at_phase_end)
 
 # Tolerances of the log-vs-report.json cross-check.
 # Exact quantities (SIL_SUMMARY and SIL_TRUTH carry the plant's doubles; report.json prints 10 digits):
@@ -308,7 +309,7 @@ def _datum_radius(rj):
 
 def _to_target(kp, name, radius_m):
     """[m] great circle from key point `name` to the target on the datum sphere (None if either is missing)."""
-    a, t = kp[name].mci_m, kp["target"].mci_m
+    a, t = kp[name].mcmf_m, kp["target"].mcmf_m
     if a is None or t is None:
         return None
     return great_circle_m(a, t, radius_m if radius_m is not None else np.linalg.norm(t))
@@ -324,16 +325,16 @@ def _where_section(log, names, rj, cc):
     md = ["## Where it landed", ""]
     radius = _datum_radius(rj)
     kp = key_points(log, names, radius)
-    if kp["target"].mci_m is None:
+    if kp["target"].mcmf_m is None:
         return md + ["The site frame (the target) could not be recovered from SIL_TRUTH.", ""]
     fr = log.frame
     rows = []
     for name, k in kp.items():
-        if k.mci_m is None:
+        if k.mcmf_m is None:
             rows.append((k.label, "-", "-", "-", "-", "-", "not in the log"))
             continue
-        lat, lon = _latlon_deg(k.mci_m)
-        below = k.mci_m / np.linalg.norm(k.mci_m) * np.linalg.norm(kp["target"].mci_m)
+        lat, lon = _latlon_deg(k.mcmf_m)
+        below = k.mcmf_m / np.linalg.norm(k.mcmf_m) * np.linalg.norm(kp["target"].mcmf_m)
         e, n = fr.project(below)
         rows.append((k.label, _f(lat, 6), _f(lon, 6), _f(e, 1), _f(n, 1), _f(_to_target(kp, name, radius), 2), k.source))
     md += _table(["point", "lat_deg", "lon_deg", "east_m", "north_m", "distance_to_target_m", "from"], rows)
@@ -346,7 +347,7 @@ def _where_section(log, names, rj, cc):
         cc.add("target.lat_deg", tlat, t.get("lat_deg"), TOL_TARGET_DEG)
         cc.add("target.lon_deg", tlon, t.get("lon_deg"), TOL_TARGET_DEG)
         for name in ("aim_point", "coarse_image_center"):
-            j, p = rj.get(name) or {}, kp[name].mci_m
+            j, p = rj.get(name) or {}, kp[name].mcmf_m
             lat, lon = _latlon_deg(p) if p is not None else (None, None)
             cc.add(f"{name}.lat_deg", lat, j.get("lat_deg"), TOL_POINT_DEG)
             cc.add(f"{name}.lon_deg", lon, j.get("lon_deg"), TOL_POINT_DEG)
@@ -378,7 +379,7 @@ def _hazard_section(log):
         return md + ["No image request in the log.", ""]
     rows = []
     for r in log.requests:
-        e, n = fr.project(np.array(r.center_mci_m)) if fr else (None, None)
+        e, n = fr.project(request_centre_mcmf(log, r)) if fr else (None, None)
         rows.append((r.request_id, {1: "coarse", 2: "fine"}.get(r.kind, r.kind), _f(r.utime / US_PER_S, 2),
                      _f(e, 1), _f(n, 1)))
     md += _table(["request", "kind", "t_s", "centre_east_m", "centre_north_m"], rows)
