@@ -181,6 +181,29 @@ def test_site_frame_and_hazard_table(log, rj):
     assert rj["touchdown"]["distance_to_chosen_site_m"] < 2.0
 
 
+def test_truth_is_relative_to_the_rotating_ground(log, rj):
+    """SIL_TRUTH's speeds are those of the velocity relative to the ground and its lat/lon/east/north
+    those of the Moon-fixed position, with the rate the log's SIL_FSW_PARAMS uploaded (the plant's)."""
+    assert log.moon_rate_source.startswith("SIL_FSW_PARAMS")
+    assert log.moon_rate_radps == pytest.approx(2.6617e-6, rel=1e-12)  # the scenario's (the IAU rate)
+    tr = log.truth
+    up = tr["r_mci_m"] / np.linalg.norm(tr["r_mci_m"], axis=1)[:, None]
+    vg = tr["v_ground_mci_mps"]
+    vz = np.sum(vg * up, axis=1)
+    np.testing.assert_allclose(tr["vz_mps"], vz, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(tr["hspeed_mps"], np.linalg.norm(vg - vz[:, None] * up, axis=1), rtol=0, atol=1e-6)
+    # the inertial speed differs by the surface's ~4.6 m/s at the site: not what the truth carries
+    inertial_h = np.linalg.norm(tr["v_mci_mps"] - np.sum(tr["v_mci_mps"] * up, axis=1)[:, None] * up, axis=1)
+    assert np.max(np.abs(inertial_h - tr["hspeed_mps"])) > 1.0
+    r = tr["r_mcmf_m"]
+    lat = np.degrees(np.arctan2(r[:, 2], np.hypot(r[:, 0], r[:, 1])))
+    lon = np.degrees(np.arctan2(r[:, 1], r[:, 0]))
+    np.testing.assert_allclose(tr["lat_deg"], lat, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(tr["lon_deg"], lon, rtol=0, atol=1e-9)
+    assert tr["lat_deg"][-1] == pytest.approx(rj["touchdown"]["lat_deg"], abs=1e-6)
+    assert tr["lon_deg"][-1] == pytest.approx(rj["touchdown"]["lon_deg"], abs=1e-6)
+
+
 def test_ground_track_shows_target_aim_point_sites_and_touchdown(log, rj, tmp_path):
     """The ground track draws the target, the aim point, the coarse image centre, both chosen sites and
     the touchdown together in one panel scaled to them (metres when they are close), each where
