@@ -118,12 +118,12 @@ static braking_input_t braking_input(const fsw_state_t *st, const nav_derived_t 
 static void run_targeting(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav)
 {
     const tgt_model_t m = {cfg->moon_gm_m3ps2, cfg->exhaust_vel_mps, cfg->braking_end_alt_m,
-                           cfg->braking.gate_speed_mps};
+                           cfg->braking.gate_speed_mps, cfg->moon_rotation_radps};
     const tgt_site_t site = {cfg->target_lat_deg, cfg->target_lon_deg, cfg->moon_radius_m + cfg->site_elevation_m,
                              cfg->moon_rotation_radps};
     const fastadj_limits_t fl = fastadj_limits(&cfg->fast_adjustment, cfg->thrust_min_N, cfg->thrust_max_N,
                                                cfg->slew_rate_dps, cfg->fast_end_alt_m);
-    const tgt_start_t s0 = {st->t_last_s, nav->r_mci_m, nav->v_mci_mps,
+    const tgt_start_t s0 = {st->t_last_s, nav->r_mci_m, nav->v_inertial_mci_mps,
                             est_track_alt(&st->est, nav->geometric_alt_m, nav->alt_m), est_law_mass(&st->est)};
     if (!tgt_update(&m, &site, &cfg->braking, &st->braking, &fl, &s0, &st->targeting)) {
         st->targeting.lat_acc_mci_mps2 = vec3_make(0.0, 0.0, 0.0);

@@ -48,6 +48,14 @@ static bool pred_input(const tgt_model_t *m, vec3_t r, vec3_t v, double alt_m, d
     return ok;
 }
 
+/** Velocity relative to the ground, v - w x r (w = rotation about MCI +z), MCI axes: what the laws
+ *  see (nav_derived_t.v_mci_mps) and what the phase's speed gate compares. */
+static vec3_t ground_velocity(const tgt_model_t *m, vec3_t r, vec3_t v)
+{
+    const double w = m->rotation_radps;
+    return vec3_sub(v, vec3_make(-w * r.y, w * r.x, 0.0));
+}
+
 static vec3_t gravity_at(const tgt_model_t *m, vec3_t r)
 {
     const double rn = vec3_norm(r);
@@ -67,10 +75,11 @@ bool tgt_predict_gate(const tgt_model_t *m, const braking_config_t *bc, const br
     bool reached = false;
     for (uint32_t i = 0u; ok && !reached && (i < TGT_PRED_STEPS_MAX); i++) {
         const double alt = s0->alt_m + (vec3_norm(r) - r0);
+        const vec3_t v_g = ground_velocity(m, r, v);
         braking_input_t bi;
         braking_output_t bo;
-        reached = (alt <= m->gate_alt_m) || (vec3_norm(v) <= m->gate_speed_mps);
-        ok = pred_input(m, r, v, alt, mass, hump_m, &bi) && braking_step(bc, &st, &bi, &bo);
+        reached = (alt <= m->gate_alt_m) || (vec3_norm(v_g) <= m->gate_speed_mps);
+        ok = pred_input(m, r, v_g, alt, mass, hump_m, &bi) && braking_step(bc, &st, &bi, &bo);
         if (ok && !reached) {
             /* thrust held over the step, gravity at the midpoint */
             const vec3_t a_thr = vec3_scale(bo.dir_mci, bo.thrust_N / mass);
@@ -90,14 +99,15 @@ bool tgt_predict_gate(const tgt_model_t *m, const braking_config_t *bc, const br
         out->t_s = t;
         out->r_mci_m = r;
         out->v_mci_mps = v;
+        out->v_ground_mci_mps = ground_velocity(m, r, v);
         out->alt_m = s0->alt_m + (vec3_norm(r) - r0);
         out->mass_kg = mass;
     }
     return ok;
 }
 
-void tgt_miss(const tgt_site_t *site, const tgt_gate_t *g, vec3_t normal_ref, double travel_m, double dur_s,
-              double *down_m, double *cross_m)
+void tgt_miss(const tgt_site_t *site, const tgt_gate_t *g, vec3_t normal_ref, double travel_m, double *down_m,
+              double *cross_m)
 {
     vec3_t up = vec3_make(0.0, 0.0, 1.0);
     vec3_t along = vec3_make(1.0, 0.0, 0.0);
@@ -106,23 +116,27 @@ void tgt_miss(const tgt_site_t *site, const tgt_gate_t *g, vec3_t normal_ref, do
     ok = ok && vec3_unit(vec3_reject(normal_ref, up), 1e-6, &normal);
     ok = ok && vec3_unit(vec3_cross(normal, up), 1e-6, &along);
     const vec3_t below = vec3_scale(up, site->radius_m);
-    const vec3_t d = vec3_reject(vec3_sub(tgt_site_mci(site, g->t_s + dur_s), below), up);
+    /* the travel is over the ground: compared in the Moon-fixed frame, both at the gate time */
+    const vec3_t d = vec3_reject(vec3_sub(tgt_site_mci(site, g->t_s), below), up);
     *down_m = ok ? (vec3_dot(d, along) - travel_m) : 0.0;
     *cross_m = ok ? vec3_dot(d, normal) : 0.0;
 }
 
-/** The fast adjustment's travel and duration from a predicted gate. */
-static void gate_travel(const tgt_model_t *m, const fastadj_limits_t *fl, const tgt_gate_t *g, double *travel_m,
-                        double *dur_s)
+/** The fast adjustment's travel over the ground from a predicted gate (its law flies the
+ *  ground-relative velocity). */
+static double gate_travel(const tgt_model_t *m, const fastadj_limits_t *fl, const tgt_gate_t *g)
 {
     vec3_t up = vec3_make(0.0, 0.0, 1.0);
     const double rn = vec3_norm(g->r_mci_m);
     if (!vec3_unit(g->r_mci_m, 1.0, &up)) {
         up = vec3_make(0.0, 0.0, 1.0);
     }
-    const double vz = vec3_dot(g->v_mci_mps, up);
-    const double vh = vec3_norm(vec3_reject(g->v_mci_mps, up));
-    fastadj_travel(fl, m->gm_m3ps2 / (rn * rn), g->alt_m, vh, vz, g->mass_kg, travel_m, dur_s);
+    const double vz = vec3_dot(g->v_ground_mci_mps, up);
+    const double vh = vec3_norm(vec3_reject(g->v_ground_mci_mps, up));
+    double travel_m;
+    double dur_s;
+    fastadj_travel(fl, m->gm_m3ps2 / (rn * rn), g->alt_m, vh, vz, g->mass_kg, &travel_m, &dur_s);
+    return travel_m;
 }
 
 /** Predicted misses with the hump A (false: the prediction failed or did not reach the gate). */
@@ -133,22 +147,23 @@ static bool miss_at(const tgt_model_t *m, const tgt_site_t *site, const braking_
     tgt_gate_t g;
     bool ok = tgt_predict_gate(m, bc, bs, s0, hump_m, &g) && g.reached;
     if (ok) {
-        double travel_m;
-        double dur_s;
-        gate_travel(m, fl, &g, &travel_m, &dur_s);
-        tgt_miss(site, &g, vec3_cross(s0->r_mci_m, s0->v_mci_mps), travel_m, dur_s, down_m, cross_m);
+        const double travel_m = gate_travel(m, fl, &g);
+        const vec3_t v_g = ground_velocity(m, s0->r_mci_m, s0->v_mci_mps);
+        tgt_miss(site, &g, vec3_cross(s0->r_mci_m, v_g), travel_m, down_m, cross_m);
         *tgo_s = g.t_s - s0->t_s;
         ok = (isfinite(*down_m) != 0) && (isfinite(*cross_m) != 0);
     }
     return ok;
 }
 
-/** The lateral acceleration of the crossrange corrector (along the current orbit normal). */
-static vec3_t lateral_acc(const braking_config_t *bc, const tgt_start_t *s0, double cross_m, double tgo_s)
+/** The lateral acceleration of the crossrange corrector (along the current ground track's normal,
+ *  the axis the crossrange miss is measured on). */
+static vec3_t lateral_acc(const tgt_model_t *m, const braking_config_t *bc, const tgt_start_t *s0, double cross_m,
+                          double tgo_s)
 {
     vec3_t normal;
     vec3_t a = vec3_make(0.0, 0.0, 0.0);
-    if (vec3_unit(vec3_cross(s0->r_mci_m, s0->v_mci_mps), 1e-3, &normal)) {
+    if (vec3_unit(vec3_cross(s0->r_mci_m, ground_velocity(m, s0->r_mci_m, s0->v_mci_mps)), 1e-3, &normal)) {
         const double a_max = TGT_LAT_ACC_FRAC * (bc->thrust_N / s0->mass_kg);
         const double a_cmd = (TGT_CROSS_GAIN * cross_m) / (tgo_s * tgo_s);
         a = vec3_scale(normal, fmin(fmax(a_cmd, -a_max), a_max));
@@ -186,7 +201,7 @@ bool tgt_update(const tgt_model_t *m, const tgt_site_t *site, const braking_conf
             st->frozen = tgo < TGT_FREEZE_S;
             st->down_frozen = st->down_frozen || (tgo < TGT_DOWN_FREEZE_S);
             st->hump_m = st->down_frozen ? a0 : fmin(fmax(a_new, -TGT_HUMP_MAX_M), TGT_HUMP_MAX_M);
-            st->lat_acc_mci_mps2 = st->frozen ? vec3_make(0.0, 0.0, 0.0) : lateral_acc(bc, s0, c0, tgo);
+            st->lat_acc_mci_mps2 = st->frozen ? vec3_make(0.0, 0.0, 0.0) : lateral_acc(m, bc, s0, c0, tgo);
         }
     }
     return ok;

@@ -22,6 +22,7 @@ static fixture_t fixture(void)
     f.m.exhaust_vel_mps = f.c.exhaust_vel_mps;
     f.m.gate_alt_m = f.c.braking_end_alt_m;
     f.m.gate_speed_mps = f.c.braking.gate_speed_mps;
+    f.m.rotation_radps = 0.0;
     f.site.lat_deg = 12.672;
     f.site.lon_deg = 0.0;
     f.site.radius_m = f.c.moon_radius_m + f.c.site_elevation_m;
@@ -72,17 +73,75 @@ static void test_miss_geometry(void **s)
 {
     (void)s;
     const fixture_t f = fixture();
-    tgt_gate_t g = {true, 0.0, vec3_make(f.site.radius_m + 3000.0, 0.0, 0.0), vec3_make(0.0, 0.0, 50.0), 3000.0,
-                    1300.0};
+    tgt_gate_t g = {true, 0.0, vec3_make(f.site.radius_m + 3000.0, 0.0, 0.0), vec3_make(0.0, 0.0, 50.0),
+                    vec3_make(0.0, 0.0, 50.0), 3000.0, 1300.0};
     tgt_site_t site = f.site;
     const double dlat_deg = (1000.0 / site.radius_m) * FSW_DEG_PER_RAD;
     site.lat_deg = dlat_deg;
     site.lon_deg = (-500.0 / site.radius_m) * FSW_DEG_PER_RAD;
     double down;
     double cross;
-    tgt_miss(&site, &g, vec3_cross(g.r_mci_m, g.v_mci_mps), 200.0, 10.0, &down, &cross);
+    tgt_miss(&site, &g, vec3_cross(g.r_mci_m, g.v_mci_mps), 200.0, &down, &cross);
     assert_near(down, 800.0, 1.0);   /* 1000 m ahead, less the fast adjustment's 200 m */
     assert_near(cross, 500.0, 1.0);  /* r x v = x x z = -y: the site at -y is +500 */
+}
+
+/** The rotating Moon (exaggerated x10 so the frames differ clearly): the predictor flies a point
+ *  mass in MCI from the INERTIAL state, the law and the speed gate see the velocity relative to the
+ *  ground. An equatorial prograde pass: the ground moves w r along the track. The same truth
+ *  flown with w = 0 but from its ground-relative velocity sees the same law inputs at the start,
+ *  so it reaches the gate at nearly the same time and place over the ground (to the Coriolis drift);
+ *  the law fed the inertial velocity sees its table speed shifted by w r = 46 m/s. */
+static void test_prediction_on_a_rotating_moon(void **s)
+{
+    (void)s;
+    fixture_t f = fixture();
+    const double w = 10.0 * 2.6617e-6;
+    const vec3_t v_ground = vec3_make(0.0, f.s0.v_mci_mps.z, 0.0);
+    braking_state_t bs;
+    braking_reset(&bs);
+    tgt_gate_t g_rot;
+    tgt_gate_t g_ref;
+    f.m.rotation_radps = w;
+    f.s0.v_mci_mps = vec3_add(v_ground, vec3_make(0.0, w * f.s0.r_mci_m.x, 0.0)); /* v = v_g + w x r */
+    assert_true(tgt_predict_gate(&f.m, &f.c.braking, &bs, &f.s0, 0.0, &g_rot) && g_rot.reached);
+    f.m.rotation_radps = 0.0;
+    f.s0.v_mci_mps = v_ground;
+    assert_true(tgt_predict_gate(&f.m, &f.c.braking, &bs, &f.s0, 0.0, &g_ref) && g_ref.reached);
+    const vec3_t wxr = vec3_make(-w * g_rot.r_mci_m.y, w * g_rot.r_mci_m.x, 0.0);
+    assert_near(vec3_norm(vec3_sub(g_rot.v_ground_mci_mps, vec3_sub(g_rot.v_mci_mps, wxr))), 0.0, 1e-9);
+    assert_near(vec3_norm(g_rot.v_ground_mci_mps), vec3_norm(g_ref.v_ground_mci_mps), 1.0);
+    assert_near(g_rot.t_s, g_ref.t_s, 2.0);
+    assert_near(g_rot.mass_kg, g_ref.mass_kg, 3.0); /* one 1 s step of 2.55 kg */
+    /* the gate over the ground: Moon-fixed (turned back by w t), the same to the Coriolis drift */
+    const double th = -w * g_rot.t_s;
+    const vec3_t r_fixed = vec3_make((cos(th) * g_rot.r_mci_m.x) - (sin(th) * g_rot.r_mci_m.y),
+                                     (sin(th) * g_rot.r_mci_m.x) + (cos(th) * g_rot.r_mci_m.y), g_rot.r_mci_m.z);
+    const double down_rot_m = vec3_angle(r_fixed, f.s0.r_mci_m) * f.site.radius_m;
+    const double down_ref_m = vec3_angle(g_ref.r_mci_m, f.s0.r_mci_m) * f.site.radius_m;
+    /* measured: 482 m of Coriolis and centrifugal drift at 10 w; the law fed the inertial velocity:
+     * 723 m; the inertial start taken as ground-relative: several km */
+    assert_near(down_rot_m, down_ref_m, 600.0);
+}
+
+/** The fast adjustment's travel is over the ground: a gate with no travel straight above the
+ *  rotating target at the gate time misses by nothing, whatever the fast adjustment lasts. */
+static void test_miss_on_a_rotating_moon(void **s)
+{
+    (void)s;
+    const fixture_t f = fixture();
+    tgt_site_t site = {30.0, -40.0, f.site.radius_m, 2.6617e-6};
+    const double t_gate_s = 416.0;
+    const vec3_t below = tgt_site_mci(&site, t_gate_s);
+    vec3_t up;
+    assert_true(vec3_unit(below, 1.0, &up));
+    const vec3_t v = vec3_scale(vec3_cross(vec3_make(0.0, 0.0, 1.0), up), 50.0); /* east */
+    const tgt_gate_t g = {true, t_gate_s, vec3_scale(up, site.radius_m + 3000.0), v, v, 3000.0, 1300.0};
+    double down;
+    double cross;
+    tgt_miss(&site, &g, vec3_cross(g.r_mci_m, v), 0.0, &down, &cross);
+    assert_near(down, 0.0, 1e-3);
+    assert_near(cross, 0.0, 1e-3);
 }
 
 static void test_corrector_signs_and_period(void **s)
@@ -142,6 +201,8 @@ int main(void)
         cmocka_unit_test(test_site_rotates_with_the_moon),
         cmocka_unit_test(test_prediction_reaches_the_gate),
         cmocka_unit_test(test_miss_geometry),
+        cmocka_unit_test(test_prediction_on_a_rotating_moon),
+        cmocka_unit_test(test_miss_on_a_rotating_moon),
         cmocka_unit_test(test_corrector_signs_and_period),
         cmocka_unit_test(test_bad_state_refused),
         cmocka_unit_test(test_fast_adjustment_travel),

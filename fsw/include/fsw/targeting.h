@@ -66,14 +66,15 @@ typedef struct {
     double gm_m3ps2;        /**< [m^3/s^2] */
     double exhaust_vel_mps; /**< [m/s] mass flow = thrust / this */
     double gate_alt_m;      /**< [m] the phase ends at this altitude ... */
-    double gate_speed_mps;  /**< [m/s] ... or at this speed */
+    double gate_speed_mps;  /**< [m/s] ... or at this speed (relative to the ground) */
+    double rotation_radps;  /**< [rad/s] Moon rotation about MCI +z: the law and the gate see v - w x r */
 } tgt_model_t;
 
 /** The state the prediction starts from. */
 typedef struct {
     double t_s;        /**< [s] time of the state */
     vec3_t r_mci_m;    /**< [m] */
-    vec3_t v_mci_mps;  /**< [m/s] */
+    vec3_t v_mci_mps;  /**< [m/s] INERTIAL (nav_derived_t.v_inertial_mci_mps): the point mass flies in MCI */
     double alt_m;      /**< [m] the law's altitude above the surface */
     double mass_kg;    /**< [kg] the law's mass */
 } tgt_start_t;
@@ -82,7 +83,8 @@ typedef struct {
     bool reached;      /**< the gate was reached within TGT_PRED_STEPS_MAX */
     double t_s;        /**< [s] gate time */
     vec3_t r_mci_m;    /**< [m] */
-    vec3_t v_mci_mps;  /**< [m/s] */
+    vec3_t v_mci_mps;  /**< [m/s] inertial */
+    vec3_t v_ground_mci_mps; /**< [m/s] relative to the ground, v - w x r (what the fast adjustment nulls) */
     double alt_m;      /**< [m] */
     double mass_kg;    /**< [kg] */
 } tgt_gate_t;
@@ -107,10 +109,12 @@ void tgt_reset(tgt_state_t *st);
 bool tgt_predict_gate(const tgt_model_t *m, const braking_config_t *bc, const braking_state_t *bs,
                       const tgt_start_t *s0, double hump_m, tgt_gate_t *out);
 /** Downrange and crossrange miss of a predicted gate (see above), for a fast adjustment that
- *  travels travel_m horizontally down the track in dur_s; the track's normal is normal_ref (the
- *  orbit normal r x v at the solve, any length), downrange = normal x up at the gate. */
-void tgt_miss(const tgt_site_t *site, const tgt_gate_t *g, vec3_t normal_ref, double travel_m, double dur_s,
-              double *down_m, double *cross_m);
+ *  travels travel_m over the ground down the track; the track's normal is normal_ref (the ground
+ *  track's normal r x (v - w x r) at the solve, any length), downrange = normal x up at the gate.
+ *  The travel is relative to the ground, so the gate point and the target are compared Moon-fixed,
+ *  both at the gate time: the fast adjustment's duration drops out. */
+void tgt_miss(const tgt_site_t *site, const tgt_gate_t *g, vec3_t normal_ref, double travel_m, double *down_m,
+              double *cross_m);
 /** Re-solve when TGT_PERIOD_S has passed since the last one (or none was made). Returns false
  *  (st untouched) when a prediction fails. */
 bool tgt_update(const tgt_model_t *m, const tgt_site_t *site, const braking_config_t *bc, const braking_state_t *bs,
