@@ -58,7 +58,7 @@
     X(23, "braking_end_speed_mps", braking.gate_speed_mps, (57.0), "m/s", 0.0, 500.0, "brief: speed 57 m/s at 3 km (the phase gate and the braking law's gate speed)") \
     X(24, "fast_end_alt_m", fast_end_alt_m, (2400.0), "m", 100.0, 10000.0, "brief: fast adjustment ends at 2.4 km") \
     X(25, "fast_end_vz_mps", fast_end_vz_mps, (-30.0), "m/s", -100.0, 0.0, "design: the fallback (quintic) brakes the descent to this") \
-    X(26, "fast_end_margin_m", fast_adjustment.end_margin_m, (25.0), "m", 0.0, 500.0, "design: vertical ~0.5 s above the gate (prediction error: < 10 m)") \
+    X(26, "fast_end_margin_m", fast_adjustment.end_margin_m, (40.0), "m", 0.0, 500.0, "design: vertical ~0.8 s above the gate (prediction error: < 10 m); 25 m left the axis 1.8 deg short of vertical at 2.4 km over craters with the targeting (issue 13)") \
     X(27, "fast_slew_fraction", fast_adjustment.slew_fraction, (0.9), "-", 0.05, 1.0, "design: the optimum turns at the full slew rate; 10 % spare") \
     X(28, "fast_law.speed_limit_mps", fast_law.speed_limit_mps, (65.0), "m/s", 0.1, 500.0, "design (fallback): |vz| <= 65 m/s at 2.4 km (optimum: 51)") \
     X(29, "fast_law.tilt_max_deg", fast_law.tilt_max_deg, (80.0), "deg", 0.0, 90.0, "design") \
