@@ -32,6 +32,8 @@ void nav_filter_config_default(nav_filter_config_t *cfg)
      * time of the braking's length the velocity variance covers it. */
     cfg->eskf.accel_sf_tau_s = 400.0;
     cfg->agl_max_off_nadir_rad = 30.0 * deg; /* design: the beam sees the ground within 0.58 h of below */
+    cfg->agl_jump_max_m = 20.0;              /* design: 10 sigma of the range at 2 km; the craters' relief under way */
+    cfg->terrain_gain = 0.02;                /* design: 1 s low-pass at 50 Hz: 2 m of range noise at 2 km -> 0.2 m */
     cfg->init_max_age_s = 0.1;               /* design: 5 steps; the uplink is not propagated without the IMU */
     cfg->imu_hold_max = 5u;                  /* design: 0.1 s on a held sample (the eskf's max_age_s) */
 }
@@ -40,7 +42,9 @@ bool nav_filter_config_validate(const nav_filter_config_t *cfg)
 {
     bool ok = eskf_config_validate(&cfg->eskf) && (isfinite(cfg->agl_max_off_nadir_rad) != 0) &&
               (cfg->agl_max_off_nadir_rad > 0.0) && (cfg->agl_max_off_nadir_rad < 1.5) &&
-              (isfinite(cfg->init_max_age_s) != 0) && (cfg->init_max_age_s >= 0.0);
+              (isfinite(cfg->init_max_age_s) != 0) && (cfg->init_max_age_s >= 0.0) &&
+              (isfinite(cfg->agl_jump_max_m) != 0) && (cfg->agl_jump_max_m > 0.0) &&
+              (isfinite(cfg->terrain_gain) != 0) && (cfg->terrain_gain > 0.0) && (cfg->terrain_gain <= 1.0);
     for (uint32_t i = 0u; i < FSW_RANGE_BEAMS; i++) {
         ok = ok && vec3_is_finite(cfg->range_beam_b[i]) && (fabs(vec3_norm(cfg->range_beam_b[i]) - 1.0) <= 1e-9);
     }
@@ -123,6 +127,47 @@ static eskf_input_t eskf_input(const fsw_raw_sensors_t *raw, uint32_t beam, doub
     return in;
 }
 
+/** The range channel's last sample was neither gated nor from an excluded or stuck channel. */
+bool nav_filter_range_trusted(const eskf_state_t *kf)
+{
+    const eskf_channel_t *ch = &kf->ch[ESKF_CH_RANGE];
+    return (!ch->excluded) && (!ch->stuck) && ((ch->status & (ESKF_CS_GATED | ESKF_CS_EXCLUDED | ESKF_CS_STUCK)) == 0u);
+}
+
+/** The height above the terrain (nav_filter.h): the beam's while the filter trusts the range, else the
+ *  filter's datum altitude plus the terrain offset learnt from the trusted beam. */
+static void height(const nav_filter_config_t *cfg, double datum_radius_m, nav_filter_state_t *st,
+                   const fsw_raw_sensors_t *raw, double cos_nadir, nav_solution_t *out)
+{
+    const bool geo = out->valid && (st->beam < FSW_RANGE_BEAMS) && (cos_nadir >= cos(cfg->agl_max_off_nadir_rad));
+    const double datum_alt_m = vec3_norm(out->r_mci_m) - datum_radius_m;
+    out->agl_source = NAV_AGL_NONE;
+    out->agl_m = 0.0;
+    const double beam_agl_m = geo ? (raw->range_m[st->beam] * cos_nadir) : 0.0;
+    const double off_m = beam_agl_m - datum_alt_m;
+    /* an offset learnt on the other beam is of other ground: the new beam's first sample starts it again */
+    st->terrain_off_valid = st->terrain_off_valid && (st->terrain_off_beam == st->beam);
+    /* refused: the filter refuses the range and it jumps off the terrain learnt so far */
+    const bool refused = st->terrain_off_valid && (!nav_filter_range_trusted(&st->kf)) &&
+                         (!(fabs(off_m - st->terrain_off_m) <= cfg->agl_jump_max_m));
+    if (geo && (!refused)) {
+        out->agl_m = beam_agl_m;
+        out->agl_source = NAV_AGL_BEAM;
+        if (isfinite(off_m) != 0) {
+            const double gain = st->terrain_off_valid ? cfg->terrain_gain : 1.0;
+            st->terrain_off_m += gain * (off_m - st->terrain_off_m);
+            st->terrain_off_valid = true;
+            st->terrain_off_beam = st->beam;
+        }
+    } else if (geo && st->terrain_off_valid) {
+        out->agl_m = datum_alt_m + st->terrain_off_m;
+        out->agl_source = NAV_AGL_FILTER;
+    } else {
+        /* no height above the terrain: the laws fly the datum altitude (nav.h) */
+    }
+    out->agl_valid = (out->agl_source != NAV_AGL_NONE) && (isfinite(out->agl_m) != 0);
+}
+
 void nav_filter_step(const nav_filter_config_t *cfg, double gm_m3ps2, double datum_radius_m, nav_filter_state_t *st,
                      const fsw_raw_sensors_t *raw, const fsw_uplink_t *uplink, double t_s, nav_solution_t *out)
 {
@@ -159,6 +204,5 @@ void nav_filter_step(const nav_filter_config_t *cfg, double gm_m3ps2, double dat
     out->v_mci_mps = st->kf.nom.v_mci_mps;
     out->q_mci_b = st->kf.nom.q_mci_b;
     out->dr_update_mci_m = ok ? vec3_sub(st->kf.nom.r_mci_m, r_prop) : vec3_make(0.0, 0.0, 0.0);
-    out->agl_valid = out->valid && (st->beam < FSW_RANGE_BEAMS) && (cos_nadir >= cos(cfg->agl_max_off_nadir_rad));
-    out->agl_m = out->agl_valid ? (raw->range_m[st->beam] * cos_nadir) : 0.0;
+    height(cfg, datum_radius_m, st, raw, cos_nadir, out);
 }

@@ -73,6 +73,8 @@ typedef struct {
     eskf_config_t eskf;        /**< the filter (its range_beam_b is set each step to the beam in use) */
     vec3_t range_beam_b[FSW_RANGE_BEAMS]; /**< [-] unit range beams, body: [long, short] */
     double agl_max_off_nadir_rad; /**< [rad] a beam this close to the local down measures the height */
+    double agl_jump_max_m;     /**< [m] a refused beam this far off the learnt terrain offset is not flown */
+    double terrain_gain;       /**< [-] per-step low-pass gain of the terrain offset (agl - datum altitude) */
     double init_max_age_s;     /**< [s] the uplink is used only this close to its time of validity */
     uint32_t imu_hold_max;     /**< consecutive steps without a valid IMU sample after which the solution is
                                     invalid (the filter holds the last sample; fsw.c then dead-reckons and
@@ -86,7 +88,15 @@ typedef struct {
     uint32_t n_init_waits;     /**< steps without a usable uplink or star attitude before the start */
     uint32_t n_refused;        /**< steps whose propagation the filter refused */
     uint32_t imu_missing_run;  /**< consecutive steps without a valid IMU sample */
+    double terrain_off_m;      /**< [m] height of the terrain under the trusted beam above the datum, low-passed */
+    bool terrain_off_valid;    /**< terrain_off_m was learnt from at least one trusted sample */
+    uint32_t terrain_off_beam; /**< the beam it was learnt on */
 } nav_filter_state_t;
+
+/** Where a solution's agl_m comes from. */
+#define NAV_AGL_NONE 0u   /**< none: agl_valid false, the laws fly the datum altitude */
+#define NAV_AGL_BEAM 1u   /**< the range beam in use, trusted by the filter: rho cos(off-nadir) */
+#define NAV_AGL_FILTER 2u /**< the beam refused: the filter's datum altitude + the learnt terrain offset */
 
 /** The navigation solution of a step. */
 typedef struct {
@@ -98,6 +108,7 @@ typedef struct {
     vec3_t dr_update_mci_m;    /**< [m] position correction of this step's measurement updates */
     double agl_m;              /**< [m] height above the ground hit by the range beam in use */
     bool agl_valid;
+    uint32_t agl_source;       /**< NAV_AGL_* */
 } nav_solution_t;
 
 /** Defaults: the eskf's (eskf.c) with the plant's beam geometry and sensor errors (docs/sensors.md). */
@@ -113,5 +124,8 @@ void nav_filter_reset(nav_filter_state_t *st);
  */
 void nav_filter_step(const nav_filter_config_t *cfg, double gm_m3ps2, double datum_radius_m, nav_filter_state_t *st,
                      const fsw_raw_sensors_t *raw, const fsw_uplink_t *uplink, double t_s, nav_solution_t *out);
+/** True when the filter trusts the range channel's last sample: not gated, the channel neither
+ *  excluded nor stuck (the laws then fly the beam's height, else the filter's). */
+bool nav_filter_range_trusted(const eskf_state_t *kf);
 
 #endif /* FSW_NAV_FILTER_H */
