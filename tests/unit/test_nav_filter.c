@@ -1,0 +1,171 @@
+/**
+ * Unit tests of fsw/nav_filter: the source of the height above the terrain (nav_filter.h). A craft
+ * hovers 100 m above flat ground at the datum, short beam (-z_B) straight down, every sensor exact.
+ * The beam flies while the filter trusts it; a +50 m lie is refused by the filter's gate, then the
+ * channel is excluded, and the laws get the filter's height (datum altitude + learnt offset), not
+ * the lie; once the range is honest again and re-admitted, the beam flies again. A lie from the
+ * first sample (no offset learnt) gives no height (the laws fly the datum altitude).
+ */
+#include "test_util.h"
+
+#include "fsw/nav_filter.h"
+
+#define DT 0.02
+#define R_D TEST_MOON_RADIUS_M
+#define H0 100.0
+
+typedef struct {
+    nav_filter_config_t cfg;
+    nav_filter_state_t st;
+    fsw_raw_sensors_t raw;
+    fsw_uplink_t up;
+    nav_solution_t sol;
+    double t;
+} rig_t;
+
+static void rig_init(rig_t *r)
+{
+    (void)memset(r, 0, sizeof *r);
+    nav_filter_config_default(&r->cfg);
+    r->cfg.eskf.omega_moon_radps = 0.0;
+    assert_true(nav_filter_config_validate(&r->cfg));
+    nav_filter_reset(&r->st);
+    r->t = 10.0;
+    r->up.valid = true;
+    r->up.t_s = r->t;
+    r->up.r0_mci_m = vec3_make(R_D + H0, 0.0, 0.0);
+    r->up.v0_mci_mps = vec3_make(0.0, 0.0, 0.0);
+    for (uint32_t i = 0u; i < 6u; i++) {
+        r->up.p0_diag[i] = (i < 3u) ? 1.0 : 1e-4;
+    }
+    /* +90 deg about y: z_B -> +x_MCI (up), so -z_B (the short beam) points down */
+    const double h = 0.70710678118654752;
+    r->raw.star_q_mci_b = quat_make(h, 0.0, h, 0.0);
+}
+
+/** One step; the short beam reads the true 100 m plus lie_m. */
+static void rig_step(rig_t *r, double lie_m, bool first)
+{
+    const double g = TEST_MOON_GM / ((R_D + H0) * (R_D + H0));
+    r->raw.imu_t_s = r->t;
+    r->raw.imu_dv_b_mps = first ? vec3_make(0.0, 0.0, 0.0) : vec3_make(0.0, 0.0, g * DT); /* hover thrust */
+    r->raw.imu_dtheta_b_rad = vec3_make(0.0, 0.0, 0.0);
+    r->raw.imu_valid = true;
+    r->raw.star_t_s = r->t;
+    r->raw.star_valid = true;
+    r->raw.range_t_s = r->t;
+    r->raw.range_m[0] = 0.0;
+    r->raw.range_valid[0] = false;
+    r->raw.range_m[1] = H0 + lie_m;
+    r->raw.range_valid[1] = true;
+    r->raw.vel_t_s = r->t;
+    for (uint32_t i = 0u; i < FSW_VEL_BEAMS; i++) {
+        r->raw.vel_mps[i] = 0.0;
+        r->raw.vel_valid[i] = true;
+    }
+    nav_filter_step(&r->cfg, TEST_MOON_GM, R_D, &r->st, &r->raw, &r->up, r->t, &r->sol);
+    r->t += DT;
+}
+
+static void test_agl_source_switches_when_range_refused(void **s)
+{
+    (void)s;
+    rig_t r;
+    rig_init(&r);
+    rig_step(&r, 0.0, true);
+    for (int k = 0; k < 100; k++) {
+        rig_step(&r, 0.0, false);
+        assert_true(r.sol.valid && r.sol.agl_valid);
+        assert_int_equal(r.sol.agl_source, NAV_AGL_BEAM);
+        assert_near(r.sol.agl_m, H0, 1e-9);
+    }
+    assert_true(nav_filter_range_trusted(&r.st.kf));
+    assert_true(r.st.terrain_off_valid);
+    assert_near(r.st.terrain_off_m, 0.0, 0.05);
+    /* the lie: gated at once, excluded after exclude_after refusals; never flown */
+    for (int k = 0; k < 200; k++) {
+        rig_step(&r, 50.0, false);
+        assert_true(r.sol.agl_valid);
+        assert_false(nav_filter_range_trusted(&r.st.kf));
+        assert_int_equal(r.sol.agl_source, NAV_AGL_FILTER);
+        const double datum_alt = vec3_norm(r.sol.r_mci_m) - R_D;
+        assert_near(r.sol.agl_m, datum_alt + r.st.terrain_off_m, 1e-9);
+        assert_near(r.sol.agl_m, H0, 0.5);
+    }
+    assert_true(r.st.kf.ch[ESKF_CH_RANGE].excluded);
+    /* honest again: re-admitted after readmit_after agreements, then the beam flies */
+    int beam_again = -1;
+    for (int k = 0; k < 100; k++) {
+        rig_step(&r, 0.0, false);
+        if ((beam_again < 0) && (r.sol.agl_source == NAV_AGL_BEAM)) {
+            beam_again = k;
+        }
+    }
+    assert_false(r.st.kf.ch[ESKF_CH_RANGE].excluded);
+    assert_true(beam_again >= 0);
+    assert_int_equal(r.sol.agl_source, NAV_AGL_BEAM);
+    assert_near(r.sol.agl_m, H0, 1e-9);
+}
+
+static void test_small_refused_jump_still_flies_the_beam(void **s)
+{
+    (void)s;
+    rig_t r;
+    rig_init(&r);
+    rig_step(&r, 0.0, true);
+    for (int k = 0; k < 100; k++) {
+        rig_step(&r, 0.0, false);
+    }
+    /* 10 m more range (relief the datum does not know): refused by the filter, but within
+     * agl_jump_max_m of the learnt terrain: the beam still gives the height */
+    for (int k = 0; k < 50; k++) {
+        rig_step(&r, 10.0, false);
+        assert_false(nav_filter_range_trusted(&r.st.kf));
+        assert_int_equal(r.sol.agl_source, NAV_AGL_BEAM);
+        assert_near(r.sol.agl_m, H0 + 10.0, 1e-9);
+    }
+}
+
+static void test_first_sample_learns_and_reset_forgets(void **s)
+{
+    (void)s;
+    rig_t r;
+    rig_init(&r);
+    rig_step(&r, 0.0, true);
+    /* the very first sample is flown (nothing learnt to compare it with) and starts the offset */
+    assert_int_equal(r.sol.agl_source, NAV_AGL_BEAM);
+    assert_true(r.st.terrain_off_valid);
+    assert_near(r.st.terrain_off_m, 0.0, 1e-6);
+    nav_filter_reset(&r.st);
+    assert_false(r.st.terrain_off_valid);
+    assert_int_equal(r.st.beam, FSW_RANGE_BEAMS);
+}
+
+static void test_config_terrain_fields_checked(void **s)
+{
+    (void)s;
+    nav_filter_config_t c;
+    nav_filter_config_default(&c);
+    assert_true(nav_filter_config_validate(&c));
+    c.agl_jump_max_m = 0.0;
+    assert_false(nav_filter_config_validate(&c));
+    nav_filter_config_default(&c);
+    c.agl_jump_max_m = NAN;
+    assert_false(nav_filter_config_validate(&c));
+    nav_filter_config_default(&c);
+    c.terrain_gain = 0.0;
+    assert_false(nav_filter_config_validate(&c));
+    c.terrain_gain = 1.5;
+    assert_false(nav_filter_config_validate(&c));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_agl_source_switches_when_range_refused),
+        cmocka_unit_test(test_small_refused_jump_still_flies_the_beam),
+        cmocka_unit_test(test_first_sample_learns_and_reset_forgets),
+        cmocka_unit_test(test_config_terrain_fields_checked),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
