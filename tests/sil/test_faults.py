@@ -212,6 +212,7 @@ def test_lying_range_sensor_50m_at_2km_lands(tmp_path):
     # height meanwhile (nav_filter.c: the refused beam is 50 m off the terrain it learnt), not the lie
     # (before: hover at 50 m true, 4 m reached at 0.85 m, touchdown 5.3 m/s; measured after: hover
     # 99.85 m, touchdown 3.49 m/s, every gate).
+    proc, report, hks = fault_landing(tmp_path, "[range_sensor]\nfault_time_s = 436.9\nfault_bias_step_m = 50.0")
     end = hks[-1]
     assert end.nav_rejected[CH_RANGE] > 0 or end.nav_exclusions[CH_RANGE] > 0
     assert proc.returncode == 0 and report["all_gates_pass"], every_gate(report)
