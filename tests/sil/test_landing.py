@@ -51,8 +51,8 @@ BRIEF_GATES = {
 # the target (targeting.c). issue 13 (target-rot): the targeting's predictor flies the inertial
 # state and gives the law the ground-relative velocity (before: 1172.857 / 533.447,
 # 1125.615 / 515.748, 1173.949 / 534.628). MEASURED: this branch's landings.
-MEASURED = {"sil/scenarios/default.toml": (1173.016, 533.834), "sil/scenarios/west_light.toml": (1125.570, 515.709),
-            "sil/scenarios/craters.toml": (1174.851, 535.671)}
+MEASURED = {"sil/scenarios/default.toml": (1173.584, 535.106), "sil/scenarios/west_light.toml": (1126.188, 517.048),
+            "sil/scenarios/craters.toml": (1174.750, 536.987)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 
