@@ -51,7 +51,7 @@ RawMeasurements RawSensors::exteroceptive(const Plant& plant, RawMeasurements m)
 
 RawMeasurements RawSensors::initial(const Plant& plant) {
   RawMeasurements m;
-  m.imu.t_s = plant.state().t_s;  // zero increments, valid (NAVSPEC: at step 0 both are zero)
+  m.imu.t_s = plant.state().t_s;  // zero increments, valid (docs/sensors.md: at step 0 both are zero)
   return exteroceptive(plant, m);
 }
 

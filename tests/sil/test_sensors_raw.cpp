@@ -1,4 +1,4 @@
-// cmocka tests of the plant's raw sensors (issue 12 section 1, NAVSPEC): attitude observer, Moon-fixed
+// cmocka tests of the plant's raw sensors (issue 12 section 1, docs/sensors.md): attitude observer, Moon-fixed
 // frame, IMU, star tracker, ray cast and laser range sensor, velocimeter, uplink, scenario keys.
 // Every reference is computed here independently of the code under test: closed forms (rocket
 // equation, sphere intersection, paraboloid bowl, ejecta falloff), hand computations, brute-force

@@ -226,13 +226,13 @@ DISPERSIONS: Tuple[Dispersion, ...] = (
     Dispersion(
         "range_sensor_noise", ("range_sensor.seed",),
         "a new range sensor noise seed per run (0.1 % of range + 0.1 m 1-sigma, the scenario's)", "-",
-        "docs/sensors.md (NAVSPEC); only the realisation changes",
+        "docs/sensors.md; only the realisation changes",
         lambda s: {"range_sensor.seed": s.seed32()}),
     Dispersion(
         "velocimeter_errors", ("velocimeter.seed",),
         "a new velocimeter seed per run: per-beam turn-on scale factor (5e-4 1-sigma) and the white "
         "noise (0.02 m/s + 0.1 %) drawn by the plant from it", "-",
-        "docs/sensors.md (NAVSPEC); only the realisation changes",
+        "docs/sensors.md; only the realisation changes",
         lambda s: {"velocimeter.seed": s.seed32()}),
     Dispersion(
         "perilune_along_track", ("orbit.along_track_offset_deg",),

@@ -1,6 +1,6 @@
 /**
  * @file quat.h
- * @brief Hamilton unit quaternions, scalar first [w, x, y, z] (NAVSPEC.md).
+ * @brief Hamilton unit quaternions, scalar first [w, x, y, z] (docs/sensors.md).
  *
  * q_a_b rotates b-frame vectors into the a frame: v_a = q_a_b (x) v_b (x) conj(q_a_b), and
  * q_a_c = q_a_b (x) q_b_c. The matching rotation matrix is C_a_b (quat_to_dcm). Pure functions.

@@ -1,9 +1,9 @@
-// The vehicle's true attitude q_mci_b (NAVSPEC: Hamilton, scalar first, v_mci = q v_b q*), observed
+// The vehicle's true attitude q_mci_b (docs/sensors.md: Hamilton, scalar first, v_mci = q v_b q*), observed
 // from the plant's slew-limited thrust axis. The plant (sil/plant.hpp) turns PlantState::axis_mci
 // by a minimal (great-circle) rotation at the start of each step and holds it over the step; this
 // observer applies the same minimal rotation to the whole body, which defines the roll: the body
 // never turns about the thrust axis. +z_B = the thrust axis; at ignition +x_B is the nadir direction
-// made perpendicular to the axis (NAVSPEC's range-beam geometry, sil/sensor_config.hpp), so y_B is
+// made perpendicular to the axis (docs/sensors.md's range-beam geometry, sil/sensor_config.hpp), so y_B is
 // across the descent plane (site east for the nominal south-to-north pass).
 //
 // Rate over a step: the rotation of a step is about one fixed axis, so its rotation vector is the

@@ -1,4 +1,4 @@
-// Strapdown IMU of the plant (NAVSPEC): per step, delta-v dv_b [m/s] = the integral of the specific
+// Strapdown IMU of the plant (docs/sensors.md): per step, delta-v dv_b [m/s] = the integral of the specific
 // force (non-gravitational acceleration) in body axes over (t_{k-1}, t_k], and delta-angle dtheta_b
 // [rad] = the integral of the body rate over the same interval, with the errors of ImuConfig.
 //

@@ -1,4 +1,4 @@
-// Laser range sensor (NAVSPEC): the slant range along each of its two body-fixed beams (long range,
+// Laser range sensor (docs/sensors.md): the slant range along each of its two body-fixed beams (long range,
 // short range: sil/sensor_config.hpp) to the true terrain, by a
 // ray cast (sil/raycast.hpp) in the Moon-fixed frame at the time of the measurement (the terrain
 // is fixed to the rotating body; sil/moon_frame.hpp), so craters and DEMs show. Valid when the beam

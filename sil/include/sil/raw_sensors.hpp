@@ -1,4 +1,4 @@
-// The raw sensor suite of the plant in one place (issue 12, NAVSPEC): it follows the plant step by
+// The raw sensor suite of the plant in one place (issue 12, docs/sensors.md): it follows the plant step by
 // step (the attitude observer, the true IMU integrals) and measures with every model. Not wired
 // into SIL_SENSORS yet: the wiring step calls initial() at t = 0 and step() after each
 // Plant::step, and copies RawMeasurements into the new message (docs/sensors.md lists the fields).

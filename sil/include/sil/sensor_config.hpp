@@ -1,4 +1,4 @@
-// Configuration of the plant's raw sensors (issue 12, /work/NAVSPEC.md conventions): IMU, star
+// Configuration of the plant's raw sensors (issue 12, docs/sensors.md conventions): IMU, star
 // tracker, laser range sensor, velocimeter and the ground-tracking uplink. One place for every
 // default, each with its source; the scenario sections [imu], [star_tracker], [range_sensor],
 // [velocimeter], [uplink] set them (sil/src/scenario.cpp validates them). docs/sensors.md explains
@@ -47,13 +47,13 @@ struct ImuConfig {
   std::array<double, 3> spike_dtheta_b_rad{{0, 0, 0}}; ///< [rad] body axes (0: no spike)
 };
 
-/// Star tracker: measured q_mci_b. Noise: NAVSPEC's 10 arcsec 1-sigma per axis. A single head is
+/// Star tracker: measured q_mci_b. Noise: docs/sensors.md's 10 arcsec 1-sigma per axis. A single head is
 /// worse about its boresight (typically 5-10x); a lander carries two or more heads whose combined
 /// solution is close to isotropic, so one figure per body axis is used (roll_sigma_arcsec can
 /// make the boresight axis worse for a single-head study).
 struct StarTrackerConfig {
   unsigned long long seed = 13;
-  double rate_hz = 5.0;             ///< [Hz] NAVSPEC default; a whole number of steps is not required
+  double rate_hz = 5.0;             ///< [Hz] docs/sensors.md default; a whole number of steps is not required
   double sigma_arcsec = 10.0;       ///< [arcsec] 1-sigma about x_B and y_B (cross-boresight for boresight z_B)
   double roll_sigma_arcsec = 10.0;  ///< [arcsec] 1-sigma about z_B
   TimeWindow outage;                ///< no measurement (valid = false) inside
@@ -73,9 +73,9 @@ struct RangeSensorConfig {
   unsigned long long seed = 14;
   std::array<double, 3> long_beam_b{{0.93969262078590838, 0.0, -0.34202014332566873}};  ///< [-] sin 70, 0, -cos 70 (normalised on use)
   std::array<double, 3> short_beam_b{{0.0, 0.0, -1.0}};  ///< [-] -z_B
-  double min_range_m = 1.0;          ///< [m] NAVSPEC
-  double max_range_m = 20000.0;      ///< [m] NAVSPEC
-  double sigma_fraction = 0.001;     ///< [-] NAVSPEC: 0.1 % of range ...
+  double min_range_m = 1.0;          ///< [m] docs/sensors.md
+  double max_range_m = 20000.0;      ///< [m] docs/sensors.md
+  double sigma_fraction = 0.001;     ///< [-] docs/sensors.md: 0.1 % of range ...
   double sigma_m = 0.1;              ///< [m] ... + 0.1 m, 1-sigma
   double bias_m = 0.0;               ///< [m] constant bias
   double fault_time_s = 0.0;         ///< [s] the "lying sensor": from here the bias steps ...
@@ -88,14 +88,14 @@ struct RangeSensorConfig {
 /// set about -z_B (Chang'e-3-class), 20 deg cone: once the axis is vertical (2.4 km to touchdown,
 /// where the velocity targets are) every beam is 20 deg off nadir; in main braking the beams look
 /// 44 deg and more off nadir, so they enter their 5 km range only near the 3 km gate.
-/// NAVSPEC: noise 0.02 m/s + 0.1 %, 5 km max range.
+/// docs/sensors.md: noise 0.02 m/s + 0.1 %, 5 km max range.
 struct VelocimeterConfig {
   unsigned long long seed = 15;
   std::array<double, 3> center_b{{0.0, 0.0, -1.0}};  ///< [-] cone axis, -z_B
   double cone_half_angle_deg = 20.0;  ///< [deg] project (Chang'e-3-class 4-beam Doppler geometry)
   double azimuth0_deg = 45.0;         ///< [deg] first beam's azimuth about the cone axis
-  double max_range_m = 5000.0;        ///< [m] NAVSPEC: valid when the beam's slant range is below
-  double sigma_mps = 0.02;            ///< [m/s] NAVSPEC ...
+  double max_range_m = 5000.0;        ///< [m] docs/sensors.md: valid when the beam's slant range is below
+  double sigma_mps = 0.02;            ///< [m/s] docs/sensors.md ...
   double sigma_fraction = 0.001;      ///< [-] ... + 0.1 % of the reading, 1-sigma
   double scale_sigma = 5.0e-4;        ///< [-] per-beam turn-on scale-factor error, project (calibration)
   /// "none"; "stuck": from fault_time_s the beam repeats its last reading, still flagged valid

@@ -1,4 +1,4 @@
-// Star tracker (NAVSPEC): the measured attitude q_mci_b at rate_hz, valid only at its samples and
+// Star tracker (docs/sensors.md): the measured attitude q_mci_b at rate_hz, valid only at its samples and
 // outside its outage. Measurement: q_meas = q_true (x) exp(delta / 2), delta a body-frame rotation
 // vector of independent Gaussians (sigma_arcsec about x_B, y_B; roll_sigma_arcsec about z_B). The
 // measured quaternion keeps the truth's sign (q_meas . q_true > 0).

@@ -1,4 +1,4 @@
-// Initial state uplinked at ignition (NAVSPEC): the ground-tracked orbit, i.e. the true state at
+// Initial state uplinked at ignition (docs/sensors.md): the ground-tracked orbit, i.e. the true state at
 // ignition in error by a draw from the tracking covariance, and that covariance for the filter.
 //
 // How this relates to the Monte Carlo's truth dispersion (docs/montecarlo.md, [dispersion]

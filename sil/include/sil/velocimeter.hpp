@@ -1,4 +1,4 @@
-// Velocimeter, microwave / Doppler (NAVSPEC): 4 body-fixed beams e_b[i]; each measures the velocity
+// Velocimeter, microwave / Doppler (docs/sensors.md): 4 body-fixed beams e_b[i]; each measures the velocity
 // relative to the rotating surface along its beam,
 //   m_i = (1 + s_i) e_mci[i] . (v_mci - omega z x r_mci) + sigma_i n,   e_mci[i] = q_mci_b e_b[i],
 // positive when the vehicle moves along the beam (the beams point toward the ground, so a descent
