@@ -252,7 +252,7 @@ static void test_fastadj_limits_from_parameters(void **s)
     assert_near(l.thrust_hi_N, e.thrust_hi_N, 0.0);
     assert_near(l.thrust_lo_N, e.thrust_lo_N, 0.0);
     assert_near(l.rotate_rate_dps, e.rotate_rate_dps, 1e-12);
-    assert_near(l.end_alt_m, e.end_alt_m, 0.0);
+    assert_near(l.end_alt_m, 2440.0, 0.0); /* 2.4 km + the 40 m default margin (id 26) */
     assert_near(l.vz_min_mps, e.vz_min_mps, 0.0);
     assert_near(l.pitch_min_deg, e.pitch_min_deg, 0.0);
     assert_near(l.pitch_max_deg, e.pitch_max_deg, 0.0);
@@ -260,11 +260,11 @@ static void test_fastadj_limits_from_parameters(void **s)
     fastadj_config_t p = cfg.fast_adjustment;
     p.thrust_hi_margin = 0.1;
     p.thrust_lo_margin = 0.2;
-    p.end_margin_m = 40.0;
+    p.end_margin_m = 25.0;
     const fastadj_limits_t m = fastadj_limits(&p, 1500.0, 7500.0, 10.0, 2400.0);
     assert_near(m.thrust_hi_N, 6750.0, 1e-9);
     assert_near(m.thrust_lo_N, 1800.0, 1e-9);
-    assert_near(m.end_alt_m, 2440.0, 0.0);
+    assert_near(m.end_alt_m, 2425.0, 0.0);
 }
 
 int main(void)
