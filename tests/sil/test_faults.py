@@ -84,7 +84,11 @@ def test_nav_dropout_in_main_braking_lands(nominal, tmp_path):
     end = report["phases"][0]
     ref = nominal["phases"][0]
     assert abs(end["end_altitude_m"] - ref["end_altitude_m"]) < 5.0
-    assert abs(end["end_speed_mps"] - ref["end_speed_mps"]) < 0.15  # measured on the filter: 0.096
+    # measured on the filter: 0.096; 0.268 since a held IMU sample grows the covariance (imu_hold_sigma_frac
+    # 0.5: what every-sensor dropouts in fast adjustment and coarse avoidance need; 0.25 fails those): at
+    # 1.6 km/s no velocimeter pulls the velocity back, only the range does, so the gate speed moves more
+    # (still inside its 56..58 m/s)
+    assert abs(end["end_speed_mps"] - ref["end_speed_mps"]) < 0.35
 
 
 def test_stuck_nav_within_its_age_limit_lands(tmp_path):

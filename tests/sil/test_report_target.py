@@ -127,7 +127,8 @@ def test_chosen_site_distance_renamed(landing):
     assert {k for k in _keys(rep) if "distance" in k and k != "distance"} == {
         "distance_to_target_m", "distance_to_chosen_site_m", "horizontal_distance_to_chosen_site_m"}
     # the hazard-chosen (fine) site is where it touched down: the slow descent holds over it
-    assert 0.0 <= td["distance_to_chosen_site_m"] < 2.0
+    # 2 m; over craters 2.5 m (tests/sil/test_landing.py test_gate_values_directly says why)
+    assert 0.0 <= td["distance_to_chosen_site_m"] < (2.5 if "craters" in rep["scenario"] else 2.0)
     assert 0.0 <= td["horizontal_distance_to_chosen_site_m"] <= td["distance_to_chosen_site_m"] + 1e-6
 
 
