@@ -256,9 +256,10 @@ def test_generated_scenario_is_accepted_and_flown(tmp_path):
 SUCCESS_FLOOR = 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="measured on the filter with the uplink and raw sensors' seeds drawn per run "
-                   "and the mass +-50 kg: 49/50 (craters seed 899128753 fine_avoidance.horizontal_speed_at_30m "
-                   "0.145 m/s; make montecarlo-run RUN_SEED=899128753 BASE=craters)")
+@pytest.mark.xfail(strict=True, reason="issue 13 section 4, measured on the merged main of 2026-12-18 (rotating Moon, "
+                   "19-state filter, targeting, quintic descent): 46/50 (all flat runs; craters seeds 3704222595, "
+                   "2982506103 and 779833627 main_braking.speed_at_3km 58.1-59.1 m/s, 3944866792 "
+                   "fine_avoidance.horizontal_speed_at_30m 0.114 m/s; make montecarlo-run RUN_SEED=... BASE=craters)")
 def test_short_campaign_meets_the_success_floor(short_campaign):
     _, s, records = short_campaign
     sc = s["success"]
