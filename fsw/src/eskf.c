@@ -203,7 +203,15 @@ static void eskf_phi_vec(const eskf_phi_t *phi, double x[MAT_N])
     }
 }
 
-/** p = Phi p Phi^T in place: Phi on every column, then on every row; then mirrored. */
+/**
+ * p = Phi p Phi^T in place, p exactly symmetric on entry. Phi changes the rows of r, v, theta only
+ * (0 .. ESKF_IBA-1), so: B = Phi p on every column (rows 0..8 change); the bias rows of B Phi^T are
+ * Phi applied to the bias rows of p, which are the bias columns already transformed (p symmetric: the
+ * same numbers, the same operations), so they are mirrored instead of computed again; Phi on rows
+ * 0..8 of B; the 9x9 block is symmetrised (its two halves are formed by different operations) and
+ * the bias block is untouched (already symmetric). The result is bit for bit that of applying Phi
+ * to all 19 rows and symmetrising the whole matrix, with 28 applications of Phi instead of 38.
+ */
 static void eskf_phi_both(mat_nn_t *p, const eskf_phi_t *phi)
 {
     double x[MAT_N];
@@ -216,43 +224,57 @@ static void eskf_phi_both(mat_nn_t *p, const eskf_phi_t *phi)
             p->a[i][j] = x[i];
         }
     }
-    for (size_t i = 0u; i < MAT_N; i++) {
+    for (size_t i = 0u; i < ESKF_IBA; i++) {
         eskf_phi_vec(phi, p->a[i]);
     }
-    mat_nn_symmetrise(p);
+    for (size_t i = 0u; i < ESKF_IBA; i++) {
+        for (size_t j = i + 1u; j < ESKF_IBA; j++) {
+            const double avg = 0.5 * (p->a[i][j] + p->a[j][i]);
+            p->a[i][j] = avg;
+            p->a[j][i] = avg;
+        }
+        for (size_t j = ESKF_IBA; j < MAT_N; j++) {
+            p->a[j][i] = p->a[i][j];
+        }
+    }
 }
 
-static void eskf_make_phi(const eskf_config_t *cfg, const ins_state_t *nom, const ins_aux_t *aux, eskf_phi_t *phi)
+/** Phi of the accumulated interval: its sums, the gravity gradient at the current position. */
+static void eskf_make_phi(const eskf_config_t *cfg, const ins_state_t *nom, const eskf_cov_acc_t *acc,
+                          eskf_phi_t *phi)
 {
     const double rn = vec3_norm(nom->r_mci_m);
-    phi->k_g = (cfg->gm_m3ps2 / (rn * rn * rn)) * aux->dt_s;
+    phi->k_g = (cfg->gm_m3ps2 / (rn * rn * rn)) * acc->dt_s;
     phi->u[0] = nom->r_mci_m.x / rn;
     phi->u[1] = nom->r_mci_m.y / rn;
     phi->u[2] = nom->r_mci_m.z / rn;
-    phi->f[0] = aux->f_mci_mps2.x * aux->dt_s;
-    phi->f[1] = aux->f_mci_mps2.y * aux->dt_s;
-    phi->f[2] = aux->f_mci_mps2.z * aux->dt_s;
     for (size_t i = 0u; i < 3u; i++) {
+        phi->f[i] = acc->f_dt_mps[i];
         for (size_t j = 0u; j < 3u; j++) {
-            phi->c[i][j] = aux->c_mci_b.a[i][j] * aux->dt_s;
+            phi->c[i][j] = acc->c_dt_s[i][j];
         }
     }
-    phi->dt_s = aux->dt_s;
+    phi->dt_s = acc->dt_s;
 }
 
-static void eskf_add_q(const eskf_config_t *cfg, mat_nn_t *p, const ins_aux_t *aux)
+/** One IMU step into the accumulator: its transition terms and its white process noise (isotropic,
+ *  so diagonal in MCI). */
+static void eskf_acc_step(const eskf_config_t *cfg, eskf_cov_acc_t *acc, const ins_aux_t *aux)
 {
     const double sf = cfg->accel_sf_frac * vec3_norm(aux->f_mci_mps2);
-    const double q_v = ((cfg->vrw_mps_rts * cfg->vrw_mps_rts) + (sf * sf * cfg->accel_sf_tau_s)) * aux->dt_s;
-    const double q_th = cfg->arw_rad_rts * cfg->arw_rad_rts * aux->dt_s;
-    const double q_ba = cfg->ba_rw_mps2_rts * cfg->ba_rw_mps2_rts * aux->dt_s;
-    const double q_bg = cfg->bg_rw_radps_rts * cfg->bg_rw_radps_rts * aux->dt_s;
+    const double f[3] = {aux->f_mci_mps2.x, aux->f_mci_mps2.y, aux->f_mci_mps2.z};
+    acc->n += 1u;
+    acc->dt_s += aux->dt_s;
     for (size_t i = 0u; i < 3u; i++) {
-        p->a[ESKF_IV + i][ESKF_IV + i] += q_v;
-        p->a[ESKF_ITH + i][ESKF_ITH + i] += q_th;
-        p->a[ESKF_IBA + i][ESKF_IBA + i] += q_ba;
-        p->a[ESKF_IBG + i][ESKF_IBG + i] += q_bg;
+        acc->f_dt_mps[i] += f[i] * aux->dt_s;
+        for (size_t j = 0u; j < 3u; j++) {
+            acc->c_dt_s[i][j] += aux->c_mci_b.a[i][j] * aux->dt_s;
+        }
     }
+    acc->q_v += ((cfg->vrw_mps_rts * cfg->vrw_mps_rts) + (sf * sf * cfg->accel_sf_tau_s)) * aux->dt_s;
+    acc->q_th += cfg->arw_rad_rts * cfg->arw_rad_rts * aux->dt_s;
+    acc->q_ba += cfg->ba_rw_mps2_rts * cfg->ba_rw_mps2_rts * aux->dt_s;
+    acc->q_bg += cfg->bg_rw_radps_rts * cfg->bg_rw_radps_rts * aux->dt_s;
 }
 
 /**
@@ -263,15 +285,30 @@ static void eskf_add_q(const eskf_config_t *cfg, mat_nn_t *p, const ins_aux_t *a
  * after an outage are gated out against an estimate that is off (3 s in fast adjustment: 0.56 m/s
  * against a 3-sigma of 0.19).
  */
-static void eskf_add_q_held(const eskf_config_t *cfg, eskf_state_t *st)
+static void eskf_acc_held(const eskf_config_t *cfg, eskf_state_t *st)
 {
     if (st->imu_held_run > 0u) {
         const double n2 = (2.0 * (double)st->imu_held_run) - 1.0;
         const double sv = cfg->imu_hold_sigma_frac * vec3_norm(st->dv_hold_b_mps);
         const double sth = cfg->imu_hold_sigma_frac * vec3_norm(st->dth_hold_b_rad);
+        st->acc.q_v_held += sv * sv * n2;
+        st->acc.q_th_held += sth * sth * n2;
+    }
+}
+
+/** The accumulated process noise onto the diagonal (white noise first, then the held samples'). */
+static void eskf_add_q(mat_nn_t *p, const eskf_cov_acc_t *acc)
+{
+    for (size_t i = 0u; i < 3u; i++) {
+        p->a[ESKF_IV + i][ESKF_IV + i] += acc->q_v;
+        p->a[ESKF_ITH + i][ESKF_ITH + i] += acc->q_th;
+        p->a[ESKF_IBA + i][ESKF_IBA + i] += acc->q_ba;
+        p->a[ESKF_IBG + i][ESKF_IBG + i] += acc->q_bg;
+    }
+    if ((acc->q_v_held != 0.0) || (acc->q_th_held != 0.0)) {
         for (size_t i = 0u; i < 3u; i++) {
-            st->p.a[ESKF_IV + i][ESKF_IV + i] += sv * sv * n2;
-            st->p.a[ESKF_ITH + i][ESKF_ITH + i] += sth * sth * n2;
+            p->a[ESKF_IV + i][ESKF_IV + i] += acc->q_v_held;
+            p->a[ESKF_ITH + i][ESKF_ITH + i] += acc->q_th_held;
         }
     }
 }
@@ -291,8 +328,8 @@ static bool eskf_imu_ok(const eskf_config_t *cfg, vec3_t dv_b_mps, vec3_t dtheta
            (vec3_norm(dv_b_mps) <= cfg->imu_dv_max_mps) && (vec3_norm(dtheta_b_rad) <= cfg->imu_dth_max_rad);
 }
 
-bool eskf_propagate(const eskf_config_t *cfg, eskf_state_t *st, double t_s, vec3_t dv_b_mps, vec3_t dtheta_b_rad,
-                    bool imu_valid)
+bool eskf_propagate_nominal(const eskf_config_t *cfg, eskf_state_t *st, double t_s, vec3_t dv_b_mps,
+                            vec3_t dtheta_b_rad, bool imu_valid)
 {
     const bool imu_ok = eskf_imu_ok(cfg, dv_b_mps, dtheta_b_rad, imu_valid);
     ins_config_t icfg;
@@ -312,19 +349,37 @@ bool eskf_propagate(const eskf_config_t *cfg, eskf_state_t *st, double t_s, vec3
     const bool ok = ((st->status & ESKF_FS_INIT) != 0u) &&
                     ins_propagate(&icfg, &st->nom, st->dv_hold_b_mps, st->dth_hold_b_rad, t_s - st->nom.t_s, &aux);
     if (ok) {
-        eskf_phi_t phi;
         st->nom.t_s = t_s; /* the filter's clock is the step's, not a sum of increments */
         st->a_mci_mps2 = aux.a_mci_mps2;
-        eskf_make_phi(cfg, &st->nom, &aux, &phi);
-        eskf_phi_both(&st->p, &phi);
-        eskf_add_q(cfg, &st->p, &aux);
-        eskf_add_q_held(cfg, st);
-        if (!eskf_cov_ok(&st->p)) {
-            st->status |= ESKF_FS_COV_BAD;
-        }
+        eskf_acc_step(cfg, &st->acc, &aux);
+        eskf_acc_held(cfg, st);
     } else {
         st->status |= ESKF_FS_TIME;
         st->n_time_refused += 1u;
+    }
+    return ok;
+}
+
+void eskf_propagate_cov(const eskf_config_t *cfg, eskf_state_t *st)
+{
+    if (st->acc.n > 0u) {
+        eskf_phi_t phi;
+        eskf_make_phi(cfg, &st->nom, &st->acc, &phi);
+        eskf_phi_both(&st->p, &phi);
+        eskf_add_q(&st->p, &st->acc);
+        (void)memset(&st->acc, 0, sizeof st->acc);
+        if (!eskf_cov_ok(&st->p)) {
+            st->status |= ESKF_FS_COV_BAD;
+        }
+    }
+}
+
+bool eskf_propagate(const eskf_config_t *cfg, eskf_state_t *st, double t_s, vec3_t dv_b_mps, vec3_t dtheta_b_rad,
+                    bool imu_valid)
+{
+    const bool ok = eskf_propagate_nominal(cfg, st, t_s, dv_b_mps, dtheta_b_rad, imu_valid);
+    if (ok) {
+        eskf_propagate_cov(cfg, st);
     }
     return ok;
 }

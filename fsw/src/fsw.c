@@ -233,10 +233,10 @@ static void nav_source(const fsw_config_t *cfg, fsw_state_t *st, const fsw_input
     (void)memset(sol, 0, sizeof *sol);
     if (cfg->nav_filter_on >= 0.5) {
         if (time_ok) {
-            nav_filter_config_t nf = cfg->nav_filter; /* the filter's Moon is the upload's (param 107) */
-            nf.eskf.omega_moon_radps = cfg->moon_rotation_radps;
-            nav_filter_step(&nf, cfg->moon_gm_m3ps2, cfg->moon_radius_m + cfg->site_elevation_m, &st->nav, &in->raw,
-                            &in->uplink, in->t_s, sol);
+            /* the filter's Moon is the upload's (params 1, 2, 3, 107), read once at the filter's start */
+            const nav_filter_moon_t moon = {cfg->moon_gm_m3ps2, cfg->moon_rotation_radps,
+                                            cfg->moon_radius_m + cfg->site_elevation_m};
+            nav_filter_step(&cfg->nav_filter, &moon, &st->nav, &in->raw, &in->uplink, in->t_s, sol);
         }
     } else {
         sol->valid = in->nav_valid;

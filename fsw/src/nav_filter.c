@@ -36,6 +36,7 @@ void nav_filter_config_default(nav_filter_config_t *cfg)
     cfg->terrain_gain = 0.02;                /* design: 1 s low-pass at 50 Hz: 2 m of range noise at 2 km -> 0.2 m */
     cfg->init_max_age_s = 0.1;               /* design: 5 steps; the uplink is not propagated without the IMU */
     cfg->imu_hold_max = 5u;                  /* design: 0.1 s on a held sample (the eskf's max_age_s) */
+    cfg->cov_every = 1u;                     /* design: see docs/navigation.md "Cost" */
 }
 
 bool nav_filter_config_validate(const nav_filter_config_t *cfg)
@@ -44,7 +45,8 @@ bool nav_filter_config_validate(const nav_filter_config_t *cfg)
               (cfg->agl_max_off_nadir_rad > 0.0) && (cfg->agl_max_off_nadir_rad < 1.5) &&
               (isfinite(cfg->init_max_age_s) != 0) && (cfg->init_max_age_s >= 0.0) &&
               (isfinite(cfg->agl_jump_max_m) != 0) && (cfg->agl_jump_max_m > 0.0) &&
-              (isfinite(cfg->terrain_gain) != 0) && (cfg->terrain_gain > 0.0) && (cfg->terrain_gain <= 1.0);
+              (isfinite(cfg->terrain_gain) != 0) && (cfg->terrain_gain > 0.0) && (cfg->terrain_gain <= 1.0) &&
+              (cfg->cov_every >= 1u) && (cfg->cov_every <= 5u);
     for (uint32_t i = 0u; i < FSW_RANGE_BEAMS; i++) {
         ok = ok && vec3_is_finite(cfg->range_beam_b[i]) && (fabs(vec3_norm(cfg->range_beam_b[i]) - 1.0) <= 1e-9);
     }
@@ -168,32 +170,42 @@ static void height(const nav_filter_config_t *cfg, double datum_radius_m, nav_fi
     out->agl_valid = (out->agl_source != NAV_AGL_NONE) && (isfinite(out->agl_m) != 0);
 }
 
-void nav_filter_step(const nav_filter_config_t *cfg, double gm_m3ps2, double datum_radius_m, nav_filter_state_t *st,
+/** Every cov_every steps, or on a star sample: the covariance to now and the updates. */
+static void fuse(const nav_filter_config_t *cfg, nav_filter_state_t *st, const eskf_input_t *in)
+{
+    if ((st->kf.acc.n >= cfg->cov_every) || in->star_valid) {
+        eskf_propagate_cov(&st->ecfg, &st->kf);
+        (void)eskf_update_star(&st->ecfg, &st->kf, in->star_q_mci_b, in->star_t_s, in->star_valid);
+        (void)eskf_update_range(&st->ecfg, &st->kf, &in->range);
+        eskf_update_beams(&st->ecfg, &st->kf, in->beam);
+        st->kf.status |= cov_diag_ok(&st->kf.p) ? 0u : ESKF_FS_COV_BAD;
+    }
+}
+
+void nav_filter_step(const nav_filter_config_t *cfg, const nav_filter_moon_t *moon, nav_filter_state_t *st,
                      const fsw_raw_sensors_t *raw, const fsw_uplink_t *uplink, double t_s, nav_solution_t *out)
 {
-    eskf_config_t ecfg = cfg->eskf;
-    ecfg.gm_m3ps2 = gm_m3ps2;
-    ecfg.datum_radius_m = datum_radius_m;
     bool ok = false;
     double cos_nadir = -2.0;
     vec3_t r_prop = st->kf.nom.r_mci_m;
     if (!st->initialised) {
-        st->initialised = start(&ecfg, cfg, st, raw, uplink, t_s);
+        st->ecfg = cfg->eskf; /* once per start: the filter's Moon is the flight configuration's */
+        st->ecfg.gm_m3ps2 = moon->gm_m3ps2;
+        st->ecfg.omega_moon_radps = moon->omega_radps;
+        st->ecfg.datum_radius_m = moon->datum_radius_m;
+        st->initialised = start(&st->ecfg, cfg, st, raw, uplink, t_s);
         st->n_init_waits += st->initialised ? 0u : 1u;
         ok = st->initialised;
         st->beam = ok ? pick_beam(cfg, &st->kf.nom, raw, &cos_nadir) : FSW_RANGE_BEAMS;
     } else {
         st->beam = pick_beam(cfg, &st->kf.nom, raw, &cos_nadir);
-        ecfg.range_beam_b = cfg->range_beam_b[(st->beam < FSW_RANGE_BEAMS) ? st->beam : 0u];
+        st->ecfg.range_beam_b = cfg->range_beam_b[(st->beam < FSW_RANGE_BEAMS) ? st->beam : 0u];
         const eskf_input_t in = eskf_input(raw, st->beam, t_s);
         st->imu_missing_run = in.imu_valid ? 0u : (st->imu_missing_run + ((st->imu_missing_run < UINT32_MAX) ? 1u : 0u));
-        ok = eskf_propagate(&ecfg, &st->kf, in.t_s, in.dv_b_mps, in.dtheta_b_rad, in.imu_valid);
+        ok = eskf_propagate_nominal(&st->ecfg, &st->kf, in.t_s, in.dv_b_mps, in.dtheta_b_rad, in.imu_valid);
         if (ok) { /* eskf_step's updates, with the position correction they make */
             r_prop = st->kf.nom.r_mci_m;
-            (void)eskf_update_star(&ecfg, &st->kf, in.star_q_mci_b, in.star_t_s, in.star_valid);
-            (void)eskf_update_range(&ecfg, &st->kf, &in.range);
-            eskf_update_beams(&ecfg, &st->kf, in.beam);
-            st->kf.status |= cov_diag_ok(&st->kf.p) ? 0u : ESKF_FS_COV_BAD;
+            fuse(cfg, st, &in);
         }
         st->n_refused += ok ? 0u : 1u;
     }
@@ -204,5 +216,5 @@ void nav_filter_step(const nav_filter_config_t *cfg, double gm_m3ps2, double dat
     out->v_mci_mps = st->kf.nom.v_mci_mps;
     out->q_mci_b = st->kf.nom.q_mci_b;
     out->dr_update_mci_m = ok ? vec3_sub(st->kf.nom.r_mci_m, r_prop) : vec3_make(0.0, 0.0, 0.0);
-    height(cfg, datum_radius_m, st, raw, cos_nadir, out);
+    height(cfg, st->ecfg.datum_radius_m, st, raw, cos_nadir, out);
 }

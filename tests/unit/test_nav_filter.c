@@ -63,7 +63,8 @@ static void rig_step(rig_t *r, double lie_m, bool first)
         r->raw.vel_mps[i] = 0.0;
         r->raw.vel_valid[i] = true;
     }
-    nav_filter_step(&r->cfg, TEST_MOON_GM, R_D, &r->st, &r->raw, &r->up, r->t, &r->sol);
+    const nav_filter_moon_t moon = {TEST_MOON_GM, r->cfg.eskf.omega_moon_radps, R_D};
+    nav_filter_step(&r->cfg, &moon, &r->st, &r->raw, &r->up, r->t, &r->sol);
     r->t += DT;
 }
 

@@ -194,8 +194,27 @@ typedef struct {
     uint32_t n_readmits;
 } eskf_channel_t;
 
+/**
+ * The covariance propagation accumulated over the IMU steps since the last one (eskf_propagate_nominal
+ * adds a step, eskf_propagate_cov applies and clears it): Phi = I + sum(F_k dt_k), the first-order
+ * transition of the interval (the gravity gradient at its end), and the process noise of its steps.
+ */
+typedef struct {
+    uint32_t n;             /**< IMU steps accumulated */
+    double dt_s;            /**< [s] their total time */
+    double f_dt_mps[3];     /**< [m/s] sum of the specific force (MCI) x dt */
+    double c_dt_s[3][3];    /**< [s] sum of C_mci_b (end attitude of each step) x dt */
+    double q_v;             /**< [m^2/s^2] velocity process noise per axis */
+    double q_th;            /**< [rad^2] attitude */
+    double q_ba;            /**< [m^2/s^4] accelerometer bias */
+    double q_bg;            /**< [rad^2/s^2] gyro bias */
+    double q_v_held;        /**< [m^2/s^2] velocity growth of held IMU samples */
+    double q_th_held;       /**< [rad^2] attitude growth of held IMU samples */
+} eskf_cov_acc_t;
+
 typedef struct {
     ins_state_t nom;        /**< nominal state */
+    eskf_cov_acc_t acc;     /**< covariance propagation not yet applied to p */
     mat_nn_t p;             /**< error covariance */
     vec3_t a_mci_mps2;      /**< [m/s^2] last total acceleration (latency extrapolation) */
     vec3_t dv_hold_b_mps;   /**< last good IMU sample */
@@ -230,9 +249,17 @@ bool eskf_config_validate(const eskf_config_t *cfg);
 bool eskf_init(const eskf_config_t *cfg, eskf_state_t *st, const eskf_init_t *in);
 /** Re-initialises mid-run (every channel cleared) and counts the reset. */
 bool eskf_reset(const eskf_config_t *cfg, eskf_state_t *st, const eskf_init_t *in);
-/** Propagates the nominal state and the covariance to t_s with one IMU sample. */
+/** Propagates the nominal state and the covariance to t_s with one IMU sample
+ *  (eskf_propagate_nominal then eskf_propagate_cov). */
 bool eskf_propagate(const eskf_config_t *cfg, eskf_state_t *st, double t_s, vec3_t dv_b_mps, vec3_t dtheta_b_rad,
                     bool imu_valid);
+/** The nominal state to t_s with one IMU sample; the step's transition and process noise are
+ *  accumulated (st->acc) for eskf_propagate_cov. False (state untouched) when refused. */
+bool eskf_propagate_nominal(const eskf_config_t *cfg, eskf_state_t *st, double t_s, vec3_t dv_b_mps,
+                            vec3_t dtheta_b_rad, bool imu_valid);
+/** The covariance to the nominal state's time with the accumulated transition and noise (nothing
+ *  when none is accumulated). Call it before a measurement update. */
+void eskf_propagate_cov(const eskf_config_t *cfg, eskf_state_t *st);
 /** Measurement updates; each returns true when the measurement was fused. */
 bool eskf_update_star(const eskf_config_t *cfg, eskf_state_t *st, quat_t q_meas, double t_s, bool valid);
 bool eskf_update_range(const eskf_config_t *cfg, eskf_state_t *st, const eskf_scalar_t *m);

@@ -79,10 +79,15 @@ typedef struct {
     uint32_t imu_hold_max;     /**< consecutive steps without a valid IMU sample after which the solution is
                                     invalid (the filter holds the last sample; fsw.c then dead-reckons and
                                     reacts to the navigation loss as its phase table says) */
+    uint32_t cov_every;        /**< IMU steps per covariance propagation and measurement fusion (1: every
+                                    step; the nominal state is propagated every step; a star-tracker sample
+                                    also fuses at once) */
 } nav_filter_config_t;
 
 typedef struct {
     bool initialised;
+    eskf_config_t ecfg;        /**< the filter's configuration, fixed at its start: cfg->eskf with the
+                                    flight configuration's Moon (gm, rotation, datum radius) */
     eskf_state_t kf;
     uint32_t beam;             /**< range beam fused last (FSW_RANGE_BEAMS: none) */
     uint32_t n_init_waits;     /**< steps without a usable uplink or star attitude before the start */
@@ -117,12 +122,21 @@ void nav_filter_config_default(nav_filter_config_t *cfg);
 bool nav_filter_config_validate(const nav_filter_config_t *cfg);
 /** Back to the start: the next step with a usable uplink and star attitude starts the filter. */
 void nav_filter_reset(nav_filter_state_t *st);
+/** The Moon of the flight configuration (they override the eskf's gm, omega and datum). */
+typedef struct {
+    double gm_m3ps2;           /**< [m^3/s^2] */
+    double omega_radps;        /**< [rad/s] rotation about MCI z */
+    double datum_radius_m;     /**< [m] Moon radius + site elevation */
+} nav_filter_moon_t;
+
 /**
- * One step at t_s. gm, datum radius: the flight configuration's (they override the eskf's). Before
- * the filter runs, the uplink (valid, within init_max_age_s of t_s) and a valid star attitude start
- * it. Then: propagation with the IMU sample, the star, range and velocimeter updates.
+ * One step at t_s. Before the filter runs, the uplink (valid, within init_max_age_s of t_s) and a
+ * valid star attitude start it; the configuration (cfg->eskf with *moon) is copied into st->ecfg then,
+ * once: later changes of cfg or moon take effect at the next start (nav_filter_reset). Then: the
+ * nominal propagation with the IMU sample every step; every cov_every steps (or on a star sample)
+ * the covariance propagation and the star, range and velocimeter updates.
  */
-void nav_filter_step(const nav_filter_config_t *cfg, double gm_m3ps2, double datum_radius_m, nav_filter_state_t *st,
+void nav_filter_step(const nav_filter_config_t *cfg, const nav_filter_moon_t *moon, nav_filter_state_t *st,
                      const fsw_raw_sensors_t *raw, const fsw_uplink_t *uplink, double t_s, nav_solution_t *out);
 /** True when the filter trusts the range channel's last sample: not gated, the channel neither
  *  excluded nor stuck (the laws then fly the beam's height, else the filter's). */
