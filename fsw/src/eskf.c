@@ -13,6 +13,7 @@ typedef struct {
     double k_g;     /**< [1/s] GM / |r|^3 * dt */
     double f[3];    /**< [m/s] specific force (MCI) * dt: velocity from attitude is -[f x] */
     double c[3][3]; /**< [s] C_mci_b * dt: velocity from accel bias and attitude from gyro bias, negated */
+    double fz[3];   /**< [m/s] C_mci_b e_z dv_z: velocity from the z scale factor, negated */
     double dt_s;    /**< [s] position from velocity */
 } eskf_phi_t;
 
@@ -35,8 +36,9 @@ void eskf_config_default(eskf_config_t *cfg)
     cfg->bg_sigma0_radps = (0.01 * deg) / 3600.0; /* 0.01 deg/h */
     cfg->ba_rw_mps2_rts = (10.0 * ug) / sqrt(600.0);               /* 10 ug over a 600 s descent */
     cfg->bg_rw_radps_rts = ((0.003 * deg) / 3600.0) / sqrt(600.0); /* 0.003 deg/h over 600 s */
-    cfg->accel_sf_frac = 150e-6;                /* 100 ppm scale factor + 10 arcsec misalignment */
+    cfg->accel_sf_frac = 30e-6;                 /* misalignment 20 urad per off-diagonal, 2 axes (docs/sensors.md) */
     cfg->accel_sf_tau_s = 10.0;
+    cfg->accel_sfz_sigma0 = 100e-6;             /* scale factor 100 ppm (docs/sensors.md, HG9900), estimated on z */
     cfg->imu_dv_max_mps = 0.5;                  /* 25 m/s^2 over 20 ms: 4x the engine's most */
     cfg->imu_dth_max_rad = 0.02;                /* 57 deg/s over 20 ms */
     cfg->imu_hold_sigma_frac = 0.5;             /* a held sample: the thrust may change 7500 -> 1500 N, the axis 10 deg/s */
@@ -78,7 +80,8 @@ static bool eskf_config_noise_ok(const eskf_config_t *c)
 {
     return eskf_pos(c->vrw_mps_rts) && eskf_pos(c->arw_rad_rts) && eskf_pos(c->ba_rw_mps2_rts) &&
            eskf_pos(c->bg_rw_radps_rts) && eskf_pos(c->ba_sigma0_mps2) && eskf_pos(c->bg_sigma0_radps) &&
-           eskf_nonneg(c->accel_sf_frac) && eskf_nonneg(c->accel_sf_tau_s) && eskf_pos(c->star_sigma_rad) &&
+           eskf_nonneg(c->accel_sf_frac) && eskf_nonneg(c->accel_sf_tau_s) && eskf_pos(c->accel_sfz_sigma0) &&
+           eskf_pos(c->star_sigma_rad) &&
            eskf_pos(c->range_sigma_m) && eskf_nonneg(c->range_sigma_frac) && eskf_nonneg(c->range_bias_sigma_m) &&
            eskf_nonneg(c->terrain_sigma_m) && eskf_nonneg(c->terrain_sigma_frac) && eskf_pos(c->vel_sigma_mps) &&
            eskf_nonneg(c->vel_sigma_frac) && eskf_pos(c->vel_scale_sigma_frac) &&
@@ -151,6 +154,7 @@ bool eskf_init(const eskf_config_t *cfg, eskf_state_t *st, const eskf_init_t *in
         for (size_t i = 0u; i < ESKF_BEAMS; i++) {
             st->p.a[ESKF_ISV + i][ESKF_ISV + i] = s_sv2;
         }
+        st->p.a[ESKF_ISA][ESKF_ISA] = cfg->accel_sfz_sigma0 * cfg->accel_sfz_sigma0;
         ok = eskf_p0_ok(&st->p);
     }
     eskf_channels_clear(st);
@@ -195,7 +199,7 @@ static void eskf_phi_vec(const eskf_phi_t *phi, double x[MAT_N])
                           (phi->c[i][2] * x[ESKF_IBG + 2u]);
         const double gr = phi->k_g * ((3.0 * phi->u[i] * ur) - x[ESKF_IR + i]);
         y[ESKF_IR + i] = x[ESKF_IR + i] + (phi->dt_s * x[ESKF_IV + i]);
-        y[ESKF_IV + i] = ((x[ESKF_IV + i] + gr) - fxt[i]) - ca;
+        y[ESKF_IV + i] = (((x[ESKF_IV + i] + gr) - fxt[i]) - ca) - (phi->fz[i] * x[ESKF_ISA]);
         y[ESKF_ITH + i] = x[ESKF_ITH + i] - cg;
     }
     for (size_t i = 0u; i < ESKF_IBA; i++) {
@@ -250,6 +254,7 @@ static void eskf_make_phi(const eskf_config_t *cfg, const ins_state_t *nom, cons
     phi->u[2] = nom->r_mci_m.z / rn;
     for (size_t i = 0u; i < 3u; i++) {
         phi->f[i] = acc->f_dt_mps[i];
+        phi->fz[i] = acc->fz_dt_mps[i];
         for (size_t j = 0u; j < 3u; j++) {
             phi->c[i][j] = acc->c_dt_s[i][j];
         }
@@ -259,7 +264,7 @@ static void eskf_make_phi(const eskf_config_t *cfg, const ins_state_t *nom, cons
 
 /** One IMU step into the accumulator: its transition terms and its white process noise (isotropic,
  *  so diagonal in MCI). */
-static void eskf_acc_step(const eskf_config_t *cfg, eskf_cov_acc_t *acc, const ins_aux_t *aux)
+static void eskf_acc_step(const eskf_config_t *cfg, eskf_cov_acc_t *acc, const ins_aux_t *aux, double dv_z_mps)
 {
     const double sf = cfg->accel_sf_frac * vec3_norm(aux->f_mci_mps2);
     const double f[3] = {aux->f_mci_mps2.x, aux->f_mci_mps2.y, aux->f_mci_mps2.z};
@@ -267,6 +272,7 @@ static void eskf_acc_step(const eskf_config_t *cfg, eskf_cov_acc_t *acc, const i
     acc->dt_s += aux->dt_s;
     for (size_t i = 0u; i < 3u; i++) {
         acc->f_dt_mps[i] += f[i] * aux->dt_s;
+        acc->fz_dt_mps[i] += aux->c_mci_b.a[i][2] * dv_z_mps;
         for (size_t j = 0u; j < 3u; j++) {
             acc->c_dt_s[i][j] += aux->c_mci_b.a[i][j] * aux->dt_s;
         }
@@ -346,12 +352,14 @@ bool eskf_propagate_nominal(const eskf_config_t *cfg, eskf_state_t *st, double t
         st->n_imu_held += 1u;
         st->imu_held_run = (st->imu_held_run < 1000000u) ? (st->imu_held_run + 1u) : st->imu_held_run;
     }
+    /* the z scale factor removed: dv_z measured = (1 + s) dv_z */
+    const vec3_t dv = vec3_make(st->dv_hold_b_mps.x, st->dv_hold_b_mps.y, st->dv_hold_b_mps.z / (1.0 + st->accel_sfz));
     const bool ok = ((st->status & ESKF_FS_INIT) != 0u) &&
-                    ins_propagate(&icfg, &st->nom, st->dv_hold_b_mps, st->dth_hold_b_rad, t_s - st->nom.t_s, &aux);
+                    ins_propagate(&icfg, &st->nom, dv, st->dth_hold_b_rad, t_s - st->nom.t_s, &aux);
     if (ok) {
         st->nom.t_s = t_s; /* the filter's clock is the step's, not a sum of increments */
         st->a_mci_mps2 = aux.a_mci_mps2;
-        eskf_acc_step(cfg, &st->acc, &aux);
+        eskf_acc_step(cfg, &st->acc, &aux, dv.z);
         eskf_acc_held(cfg, st);
     } else {
         st->status |= ESKF_FS_TIME;
@@ -560,6 +568,7 @@ static bool eskf_fuse(eskf_state_t *st, double y, const double ph[MAT_N], double
         for (size_t i = 0u; i < ESKF_BEAMS; i++) {
             st->vel_sf[i] += dx[ESKF_ISV + i];
         }
+        st->accel_sfz += dx[ESKF_ISA];
     }
     return ok;
 }

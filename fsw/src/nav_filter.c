@@ -26,17 +26,27 @@ void nav_filter_config_default(nav_filter_config_t *cfg)
     cfg->eskf.beam_b[2] = vec3_make(-s20 * h, -s20 * h, -c20);
     cfg->eskf.beam_b[3] = vec3_make(-s20 * h, s20 * h, -c20);
     cfg->eskf.vel_scale_sigma_frac = 5e-4; /* the plant's per-beam scale factor, 1-sigma */
-    /* The accelerometer scale factor (100 ppm, HG9900) is a turn-on constant: over main braking it
-     * integrates to 100e-6 x 1700 m/s = 0.17 m/s. Modelled as noise with the eskf's 10 s correlation
-     * it gave 0.036 m/s 1-sigma there (NEES ~ 160 over the default landing); with a correlation
-     * time of the braking's length the velocity variance covers it. */
+    /* The accelerometer z scale factor (100 ppm, HG9900) is a turn-on constant: over main braking it
+     * integrates to 100e-6 x 1700 m/s = 0.17 m/s; it is a state (ESKF_ISA). The misalignment left as
+     * noise (accel_sf_frac) is a turn-on constant too: a correlation time of the braking's length. */
     cfg->eskf.accel_sf_tau_s = 400.0;
+    /* The plant's IMU (sil/sensor_config.hpp ImuConfig, docs/sensors.md "IMU": HG9900 and project
+     * values), not the class figures of eskf_config_default: with those the filter was pessimistic
+     * on flat ground (campaign NEES 2.7 of 6). */
+    cfg->eskf.vrw_mps_rts = 9.81e-5;         /* 10 ug/sqrt(Hz) */
+    cfg->eskf.arw_rad_rts = 5.8178e-7;       /* 0.002 deg/sqrt(h) */
+    cfg->eskf.ba_sigma0_mps2 = 2.4517e-4;    /* 25 ug turn-on */
+    cfg->eskf.bg_sigma0_radps = 1.6968e-8;   /* 0.0035 deg/h turn-on */
+    cfg->eskf.ba_rw_mps2_rts = 8.2e-7;       /* 5 ug in 1 h */
+    cfg->eskf.bg_rw_radps_rts = 8.1e-11;     /* 0.001 deg/h in 1 h */
+    cfg->eskf.accel_sfz_sigma0 = 100e-6;     /* 100 ppm turn-on, estimated on z */
+    cfg->eskf.accel_sf_frac = 28e-6;         /* misalignment 20 urad on each of the 2 axes across the thrust */
     cfg->agl_max_off_nadir_rad = 30.0 * deg; /* design: the beam sees the ground within 0.58 h of below */
     cfg->agl_jump_max_m = 20.0;              /* design: 10 sigma of the range at 2 km; the craters' relief under way */
     cfg->terrain_gain = 0.02;                /* design: 1 s low-pass at 50 Hz: 2 m of range noise at 2 km -> 0.2 m */
     cfg->init_max_age_s = 0.1;               /* design: 5 steps; the uplink is not propagated without the IMU */
     cfg->imu_hold_max = 5u;                  /* design: 0.1 s on a held sample (the eskf's max_age_s) */
-    cfg->cov_every = 1u;                     /* design: see docs/navigation.md "Cost" */
+    cfg->cov_every = 2u;                     /* design: 25 Hz covariance and fusion, docs/navigation.md "Cost" */
 }
 
 bool nav_filter_config_validate(const nav_filter_config_t *cfg)

@@ -239,6 +239,7 @@ static void err_state(const eskf_state_t *st, const truth_t *t, double e[MAT_N])
     for (size_t i = 0; i < ESKF_BEAMS; i++) {
         e[ESKF_ISV + i] = st->vel_sf[i] - t->vsf[i];
     }
+    e[ESKF_ISA] = st->accel_sfz - t->sf;
 }
 
 /* e^T P^-1 e by the Cholesky factor (forward substitution). */
@@ -655,6 +656,50 @@ static void test_all_sensors_step(void **st)
 }
 
 
+/* The covariance propagation accumulated over IMU steps (nav_filter's cov_every): one step is
+ * eskf_propagate bit for bit; two steps give the same nominal state and the covariance to first
+ * order in dt (the neglected products F2 F1 dt^2 are below 1e-6 of the correlation scale). */
+static void test_cov_accumulated(void **st)
+{
+    (void)st;
+    sim_t a;
+    sim_terminal(&a, 16u);
+    sim_run(&a, 300);
+    sim_t b = a;
+    sim_measure(&a);
+    sim_measure(&b);
+    assert_true(eskf_propagate(&a.c, &a.st, a.in.t_s, a.in.dv_b_mps, a.in.dtheta_b_rad, true));
+    assert_true(eskf_propagate_nominal(&b.c, &b.st, b.in.t_s, b.in.dv_b_mps, b.in.dtheta_b_rad, true));
+    assert_int_equal(b.st.acc.n, 1);
+    eskf_propagate_cov(&b.c, &b.st);
+    assert_int_equal(b.st.acc.n, 0);
+    assert_memory_equal(&a.st.p, &b.st.p, sizeof a.st.p);
+    for (int k = 0; k < 2; k++) {
+        sim_measure(&a);
+        sim_measure(&b);
+        assert_true(eskf_propagate(&a.c, &a.st, a.in.t_s, a.in.dv_b_mps, a.in.dtheta_b_rad, true));
+        assert_true(eskf_propagate_nominal(&b.c, &b.st, b.in.t_s, b.in.dv_b_mps, b.in.dtheta_b_rad, true));
+    }
+    assert_memory_equal(&a.st.nom, &b.st.nom, sizeof a.st.nom);
+    assert_int_equal(b.st.acc.n, 2);
+    eskf_propagate_cov(&b.c, &b.st);
+    double worst = 0.0;
+    for (size_t i = 0; i < MAT_N; i++) {
+        for (size_t j = 0; j < MAT_N; j++) {
+            const double scale = sqrt(a.st.p.a[i][i] * a.st.p.a[j][j]);
+            worst = fmax(worst, fabs(a.st.p.a[i][j] - b.st.p.a[i][j]) / scale);
+            assert_true(b.st.p.a[i][j] == b.st.p.a[j][i]);
+        }
+    }
+    print_message("two accumulated steps: largest covariance difference %.2e of sqrt(P_ii P_jj)\n", worst);
+    assert_true(worst < 1e-6);
+    assert_cov_healthy(&b.st.p);
+    eskf_propagate_cov(&b.c, &b.st); /* nothing accumulated: nothing changes */
+    sim_t c = b;
+    eskf_propagate_cov(&c.c, &c.st);
+    assert_memory_equal(&c.st.p, &b.st.p, sizeof c.st.p);
+}
+
 /* ------------------------------------------------------------------ the fault cases of issue 12 */
 /* Each fault on the terminal descent bench, with its expected outcome: excluded or refused where it
  * lies, visible in the housekeeping counters, the estimate's errors bounded by its own sigmas. */
@@ -943,10 +988,15 @@ static void test_full_descent_consistent(void **st)
         descent_start(&s, 1000u + run);
         descent_result_t r;
         descent_run(&s, DESCENT_S, &r);
-        print_message("descent seed %u: %d steps, NEES mean %.2f (19 states), outside 3-sigma %.3f %%, "
+        print_message("descent seed %u: %d steps, NEES mean %.2f (20 states), outside 3-sigma %.3f %%, "
                       "final alt err %.3f m (1-sigma %.3f), final alt %.0f m, ground speed %.1f m/s\n",
                       (unsigned)(1000u + run), r.steps, r.nees_mean, 100.0 * r.frac_out, r.final_alt_err_m,
                       alt_sigma(&s), tu_norm(s.t.r) - R_DATUM, tu_norm(s.t.v));
+        /* the accelerometer z scale factor (truth 100 ppm) is learnt: within 3 sigma, sigma below its 100 ppm prior */
+        print_message("  accel z scale factor %.1f ppm (truth 100, 1-sigma %.1f ppm)\n", 1e6 * s.st.accel_sfz,
+                      1e6 * sqrt(s.st.p.a[ESKF_ISA][ESKF_ISA]));
+        assert_true(fabs(s.st.accel_sfz - s.t.sf) < 3.0 * sqrt(s.st.p.a[ESKF_ISA][ESKF_ISA]));
+        assert_true(sqrt(s.st.p.a[ESKF_ISA][ESKF_ISA]) < 0.5 * s.c.accel_sfz_sigma0);
         assert_int_equal(r.steps, 30000);
         assert_true(r.frac_out < 0.02);
         assert_cov_healthy(&s.st.p);
@@ -1053,7 +1103,7 @@ static void test_config_every_field_checked(void **st)
                           &b.ba_rw_mps2_rts, &b.bg_rw_radps_rts, &b.ba_sigma0_mps2, &b.bg_sigma0_radps,
                           &b.imu_dv_max_mps, &b.imu_dth_max_rad, &b.star_sigma_rad, &b.range_sigma_m,
                           &b.range_max_m, &b.range_incidence_max_rad, &b.vel_sigma_mps, &b.gate_chi2,
-                          &b.max_age_s, &b.vel_scale_sigma_frac, &b.vel_jump_gain};
+                          &b.max_age_s, &b.vel_scale_sigma_frac, &b.vel_jump_gain, &b.accel_sfz_sigma0};
     double *must_nonneg[] = {&b.accel_sf_frac, &b.accel_sf_tau_s, &b.range_sigma_frac, &b.range_bias_sigma_m,
                              &b.terrain_sigma_m, &b.terrain_sigma_frac, &b.range_min_m, &b.vel_sigma_frac,
                              &b.stuck_tol, &b.stuck_change_sigma, &b.omega_moon_radps};
@@ -1168,6 +1218,7 @@ int main(void)
         cmocka_unit_test(test_fault_lying_range_50m_step),
         cmocka_unit_test(test_stale_and_out_of_order),
         cmocka_unit_test(test_all_sensors_step),
+        cmocka_unit_test(test_cov_accumulated),
         cmocka_unit_test(test_config_and_init_refusals),
         cmocka_unit_test(test_config_every_field_checked),
         cmocka_unit_test(test_bad_measurements_refused),

@@ -72,6 +72,7 @@
 #define ESKF_IBA 9u
 #define ESKF_IBG 12u
 #define ESKF_ISV 15u /**< velocimeter beam scale factors, one per beam (ESKF_BEAMS) */
+#define ESKF_ISA 19u /**< accelerometer scale factor of the body z (thrust) axis */
 
 #define ESKF_BEAMS 4u
 /** Measurement channels: the star tracker, the range sensor, then the beams. */
@@ -109,7 +110,8 @@ typedef struct {
     double bg_rw_radps_rts;   /**< [rad/s/sqrt(s)] gyro bias random walk */
     double ba_sigma0_mps2;    /**< [m/s^2] initial accelerometer bias 1-sigma per axis */
     double bg_sigma0_radps;   /**< [rad/s] initial gyro bias 1-sigma per axis */
-    double accel_sf_frac;     /**< [-] scale factor + misalignment, fraction of |f|, as noise */
+    double accel_sf_frac;     /**< [-] the accelerometer error not estimated (misalignment), fraction of |f|, as noise */
+    double accel_sfz_sigma0;  /**< [-] z-axis accelerometer scale factor, turn-on 1-sigma (estimated: ESKF_ISA) */
     double accel_sf_tau_s;    /**< [s] correlation time given to that error */
     double imu_dv_max_mps;    /**< [m/s] largest plausible |dv| of one step */
     double imu_dth_max_rad;   /**< [rad] largest plausible |dtheta| of one step */
@@ -204,6 +206,7 @@ typedef struct {
     double dt_s;            /**< [s] their total time */
     double f_dt_mps[3];     /**< [m/s] sum of the specific force (MCI) x dt */
     double c_dt_s[3][3];    /**< [s] sum of C_mci_b (end attitude of each step) x dt */
+    double fz_dt_mps[3];    /**< [m/s] sum of C_mci_b e_z dv_z: the velocity per unit z scale factor error */
     double q_v;             /**< [m^2/s^2] velocity process noise per axis */
     double q_th;            /**< [rad^2] attitude */
     double q_ba;            /**< [m^2/s^4] accelerometer bias */
@@ -220,6 +223,7 @@ typedef struct {
     vec3_t dv_hold_b_mps;   /**< last good IMU sample */
     vec3_t dth_hold_b_rad;
     double vel_sf[ESKF_BEAMS]; /**< [-] estimated velocimeter scale factor of each beam */
+    double accel_sfz;       /**< [-] estimated z-axis accelerometer scale factor (dv_z measured = (1 + s) dv_z) */
     eskf_channel_t ch[ESKF_CHANNELS];
     uint32_t status;        /**< ESKF_FS_* */
     uint32_t n_imu_held;

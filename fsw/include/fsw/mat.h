@@ -2,7 +2,7 @@
  * @file mat.h
  * @brief Small fixed-size matrices for the navigation filter, on caller-owned storage.
  *
- * Sizes are compile-time constants: MAT_N (19, the error state of fsw/eskf.h) and 3x3.
+ * Sizes are compile-time constants: MAT_N (20, the error state of fsw/eskf.h) and 3x3.
  * Matrices are wrapped in structs so that const-correct pointers can be passed in C11.
  * Nothing allocates; every loop runs a fixed count.
  */
@@ -15,7 +15,7 @@
 #include "fsw/vec3.h"
 
 /** Dimension of the square matrices (the filter's error state). */
-#define MAT_N 19u
+#define MAT_N 20u
 
 /** MAT_N x MAT_N matrix, row-major: a[row][col]. */
 typedef struct {
