@@ -160,6 +160,48 @@ static void test_config_terrain_fields_checked(void **s)
     assert_false(nav_filter_config_validate(&c));
 }
 
+/* cov_every: the nominal state every step, the covariance and the updates every cov_every steps (and
+ * on a star sample); the Moon is the one given at the filter's start. */
+static void test_fusion_every_cov_every_steps(void **s)
+{
+    (void)s;
+    for (uint32_t every = 1u; every <= 2u; every++) {
+        rig_t r;
+        rig_init(&r);
+        r.cfg.cov_every = every;
+        rig_step(&r, 0.0, true);
+        assert_true(r.st.initialised);
+        assert_near(r.st.ecfg.omega_moon_radps, 0.0, 0.0);
+        assert_near(r.st.ecfg.datum_radius_m, R_D, 0.0);
+        rig_step(&r, 0.0, false);
+        const uint32_t fused0 = r.st.kf.ch[ESKF_CH_RANGE].n_fused;
+        for (int k = 0; k < 100; k++) {
+            r.raw.star_valid = false;
+            const double t_before = r.st.kf.nom.t_s;
+            const double t = r.t;
+            r.raw.imu_t_s = t;
+            r.raw.range_t_s = t;
+            r.raw.vel_t_s = t;
+            const nav_filter_moon_t moon = {TEST_MOON_GM, 1e-3, R_D + 10.0}; /* not read after the start */
+            nav_filter_step(&r.cfg, &moon, &r.st, &r.raw, &r.up, t, &r.sol);
+            r.t += DT;
+            assert_true(r.sol.valid);
+            assert_true(r.st.kf.nom.t_s > t_before); /* the nominal state every step */
+            assert_true(r.st.kf.acc.n < every);
+        }
+        assert_int_equal(r.st.kf.ch[ESKF_CH_RANGE].n_fused - fused0, 100u / every);
+        assert_near(r.st.ecfg.omega_moon_radps, 0.0, 0.0);
+        assert_near(r.st.ecfg.datum_radius_m, R_D, 0.0);
+        assert_near(r.sol.agl_m, H0, 0.5);
+    }
+    nav_filter_config_t c;
+    nav_filter_config_default(&c);
+    c.cov_every = 0u;
+    assert_false(nav_filter_config_validate(&c));
+    c.cov_every = 6u;
+    assert_false(nav_filter_config_validate(&c));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -167,6 +209,7 @@ int main(void)
         cmocka_unit_test(test_small_refused_jump_still_flies_the_beam),
         cmocka_unit_test(test_first_sample_learns_and_reset_forgets),
         cmocka_unit_test(test_config_terrain_fields_checked),
+        cmocka_unit_test(test_fusion_every_cov_every_steps),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
