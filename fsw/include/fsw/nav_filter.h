@@ -70,7 +70,7 @@ typedef struct {
 } fsw_uplink_t;
 
 typedef struct {
-    eskf_config_t eskf;        /**< the filter (its range_beam_b is set each step to the beam in use) */
+    eskf_config_t eskf;        /**< the filter (copied into the state at the start; the copy's range_beam_b is set each step to the beam in use) */
     vec3_t range_beam_b[FSW_RANGE_BEAMS]; /**< [-] unit range beams, body: [long, short] */
     double agl_max_off_nadir_rad; /**< [rad] a beam this close to the local down measures the height */
     double agl_jump_max_m;     /**< [m] a refused beam this far off the learnt terrain offset is not flown */
