@@ -49,6 +49,7 @@ void eskf_config_default(eskf_config_t *cfg)
     cfg->range_bias_sigma_m = 0.0;              /* docs/sensors.md: the plant has none by default */
     cfg->terrain_sigma_m = 0.2;                 /* the selected site is flat to ~0.2 m */
     cfg->terrain_sigma_frac = 2e-3;             /* 30 m of relief seen from 15 km (mare) */
+    cfg->terrain_var_m2 = 0.0;                  /* none known: nav_filter.c sets the relief it measures */
     cfg->range_min_m = 1.0;                     /* docs/sensors.md */
     cfg->range_max_m = 20000.0;
     cfg->range_incidence_max_rad = 70.0 * deg;
@@ -83,7 +84,7 @@ static bool eskf_config_noise_ok(const eskf_config_t *c)
            eskf_nonneg(c->accel_sf_frac) && eskf_nonneg(c->accel_sf_tau_s) && eskf_pos(c->accel_sfz_sigma0) &&
            eskf_pos(c->star_sigma_rad) &&
            eskf_pos(c->range_sigma_m) && eskf_nonneg(c->range_sigma_frac) && eskf_nonneg(c->range_bias_sigma_m) &&
-           eskf_nonneg(c->terrain_sigma_m) && eskf_nonneg(c->terrain_sigma_frac) && eskf_pos(c->vel_sigma_mps) &&
+           eskf_nonneg(c->terrain_sigma_m) && eskf_nonneg(c->terrain_sigma_frac) && eskf_nonneg(c->terrain_var_m2) && eskf_pos(c->vel_sigma_mps) &&
            eskf_nonneg(c->vel_sigma_frac) && eskf_pos(c->vel_scale_sigma_frac) &&
            eskf_nonneg(c->imu_hold_sigma_frac) && (c->imu_hold_sigma_frac <= 10.0);
 }
@@ -623,7 +624,7 @@ bool eskf_update_range(const eskf_config_t *cfg, eskf_state_t *st, const eskf_sc
             const double s_sens = cfg->range_sigma_m + (cfg->range_sigma_frac * m->value);
             const double s_terr = (cfg->terrain_sigma_m + (cfg->terrain_sigma_frac * rho)) / cos_inc;
             const double r_var = (s_sens * s_sens) + (cfg->range_bias_sigma_m * cfg->range_bias_sigma_m) +
-                                 (s_terr * s_terr);
+                                 (s_terr * s_terr) + (cfg->terrain_var_m2 / (cos_inc * cos_inc));
             fused = eskf_scalar(cfg, st, ch, m->value, rho, r_var, h);
         } else {
             eskf_geometry(ch);

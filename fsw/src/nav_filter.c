@@ -44,6 +44,9 @@ void nav_filter_config_default(nav_filter_config_t *cfg)
     cfg->agl_max_off_nadir_rad = 30.0 * deg; /* design: the beam sees the ground within 0.58 h of below */
     cfg->agl_jump_max_m = 20.0;              /* design: 10 sigma of the range at 2 km; the craters' relief under way */
     cfg->terrain_gain = 0.02;                /* design: 1 s low-pass at 50 Hz: 2 m of range noise at 2 km -> 0.2 m */
+    cfg->relief_learn_len_m = 10000.0;       /* design: ~10 s of main braking's ground track (~100 crater lengths) */
+    cfg->relief_corr_len_m = 100.0;          /* design: docs/navigation.md "Relief" (crater floors and rims) */
+    cfg->relief_corr_max = 2500.0;           /* design: 50 s of correlation at 25 Hz fusion: over the same ground (the final descent) the relief is a bias */
     cfg->init_max_age_s = 0.1;               /* design: 5 steps; the uplink is not propagated without the IMU */
     cfg->imu_hold_max = 5u;                  /* design: 0.1 s on a held sample (the eskf's max_age_s) */
     cfg->cov_every = 2u;                     /* design: 25 Hz covariance and fusion, docs/navigation.md "Cost" */
@@ -56,6 +59,9 @@ bool nav_filter_config_validate(const nav_filter_config_t *cfg)
               (isfinite(cfg->init_max_age_s) != 0) && (cfg->init_max_age_s >= 0.0) &&
               (isfinite(cfg->agl_jump_max_m) != 0) && (cfg->agl_jump_max_m > 0.0) &&
               (isfinite(cfg->terrain_gain) != 0) && (cfg->terrain_gain > 0.0) && (cfg->terrain_gain <= 1.0) &&
+              (isfinite(cfg->relief_learn_len_m) != 0) && (cfg->relief_learn_len_m > 0.0) &&
+              (isfinite(cfg->relief_corr_len_m) != 0) && (cfg->relief_corr_len_m > 0.0) &&
+              (isfinite(cfg->relief_corr_max) != 0) && (cfg->relief_corr_max >= 1.0) &&
               (cfg->cov_every >= 1u) && (cfg->cov_every <= 5u);
     for (uint32_t i = 0u; i < FSW_RANGE_BEAMS; i++) {
         ok = ok && vec3_is_finite(cfg->range_beam_b[i]) && (fabs(vec3_norm(cfg->range_beam_b[i]) - 1.0) <= 1e-9);
@@ -146,6 +152,41 @@ bool nav_filter_range_trusted(const eskf_state_t *kf)
     return (!ch->excluded) && (!ch->stuck) && ((ch->status & (ESKF_CS_GATED | ESKF_CS_EXCLUDED | ESKF_CS_STUCK)) == 0u);
 }
 
+/** [m/s] the filter's horizontal speed over the rotating ground (the beam footprint's, attitude aside). */
+static double ground_speed(const nav_filter_state_t *st)
+{
+    const vec3_t r = st->kf.nom.r_mci_m;
+    const vec3_t w_x_r = vec3_make(-st->ecfg.omega_moon_radps * r.y, st->ecfg.omega_moon_radps * r.x, 0.0);
+    const vec3_t v = vec3_sub(st->kf.nom.v_mci_mps, w_x_r);
+    const vec3_t up = vec3_scale(r, 1.0 / vec3_norm(r));
+    return vec3_norm(vec3_sub(v, vec3_scale(up, vec3_dot(v, up))));
+}
+
+/** The relief variance: the terrain offset's spread about its low-pass, less the range noise (projected),
+ *  learnt over the ground track (gain per metre flown: over the same ground it keeps what it saw). */
+static void relief(const nav_filter_config_t *cfg, nav_filter_state_t *st, double beam_agl_m, double off_m)
+{
+    const double dt_s = st->kf.nom.t_s - st->relief_t_s;
+    if (st->terrain_off_valid && (dt_s > 0.0) && (dt_s < 1.0)) {
+        const double d = off_m - st->terrain_off_m;
+        const double n = st->ecfg.range_sigma_m + (st->ecfg.range_sigma_frac * beam_agl_m);
+        const double g = (ground_speed(st) * dt_s) / cfg->relief_learn_len_m;
+        st->relief_var_m2 += ((g < 1.0) ? g : 1.0) * (((d * d) - (n * n)) - st->relief_var_m2);
+    }
+    st->relief_t_s = st->kf.nom.t_s;
+}
+
+/** The relief as an equivalent white range variance at the fusion interval dt_s: its variance times
+ *  2 tau / dt (tau = correlation length / ground speed, capped), docs/navigation.md "Relief". */
+static double relief_var(const nav_filter_config_t *cfg, const nav_filter_state_t *st, double dt_s)
+{
+    const double vh = ground_speed(st);
+    const double f_max = cfg->relief_corr_max;
+    const double f = ((vh * dt_s) > ((2.0 * cfg->relief_corr_len_m) / f_max)) ? ((2.0 * cfg->relief_corr_len_m) / (vh * dt_s)) : f_max;
+    const double var = (st->relief_var_m2 > 0.0) ? st->relief_var_m2 : 0.0;
+    return var * ((f > 1.0) ? f : 1.0);
+}
+
 /** The height above the terrain (nav_filter.h): the beam's while the filter trusts the range, else the
  *  filter's datum altitude plus the terrain offset learnt from the trusted beam. */
 static void height(const nav_filter_config_t *cfg, double datum_radius_m, nav_filter_state_t *st,
@@ -166,6 +207,7 @@ static void height(const nav_filter_config_t *cfg, double datum_radius_m, nav_fi
         out->agl_m = beam_agl_m;
         out->agl_source = NAV_AGL_BEAM;
         if (isfinite(off_m) != 0) {
+            relief(cfg, st, raw->range_m[st->beam] * cos_nadir, off_m);
             const double gain = st->terrain_off_valid ? cfg->terrain_gain : 1.0;
             st->terrain_off_m += gain * (off_m - st->terrain_off_m);
             st->terrain_off_valid = true;
@@ -184,6 +226,7 @@ static void height(const nav_filter_config_t *cfg, double datum_radius_m, nav_fi
 static void fuse(const nav_filter_config_t *cfg, nav_filter_state_t *st, const eskf_input_t *in)
 {
     if ((st->kf.acc.n >= cfg->cov_every) || in->star_valid) {
+        st->ecfg.terrain_var_m2 = relief_var(cfg, st, st->kf.acc.dt_s);
         eskf_propagate_cov(&st->ecfg, &st->kf);
         (void)eskf_update_star(&st->ecfg, &st->kf, in->star_q_mci_b, in->star_t_s, in->star_valid);
         (void)eskf_update_range(&st->ecfg, &st->kf, &in->range);

@@ -21,6 +21,7 @@ typedef struct {
     fsw_uplink_t up;
     nav_solution_t sol;
     double t;
+    bool no_vel; /* the velocimeter silent (a rig flying across the ground with hover thrust) */
 } rig_t;
 
 static void rig_init(rig_t *r)
@@ -61,7 +62,7 @@ static void rig_step(rig_t *r, double lie_m, bool first)
     r->raw.vel_t_s = r->t;
     for (uint32_t i = 0u; i < FSW_VEL_BEAMS; i++) {
         r->raw.vel_mps[i] = 0.0;
-        r->raw.vel_valid[i] = true;
+        r->raw.vel_valid[i] = !r->no_vel;
     }
     const nav_filter_moon_t moon = {TEST_MOON_GM, r->cfg.eskf.omega_moon_radps, R_D};
     nav_filter_step(&r->cfg, &moon, &r->st, &r->raw, &r->up, r->t, &r->sol);
@@ -160,6 +161,49 @@ static void test_config_terrain_fields_checked(void **s)
     assert_false(nav_filter_config_validate(&c));
 }
 
+/* Relief (docs/navigation.md "Relief"): over the same ground (no ground speed) nothing is learnt and
+ * the relief seen before weighs the range down by relief_corr_max; flown across a +-3 m square-wave
+ * relief the variance is learnt near 9 m^2; over flat ground it stays at zero. */
+static void test_relief_learnt_over_the_track(void **s)
+{
+    (void)s;
+    rig_t r;
+    rig_init(&r);
+    rig_step(&r, 0.0, true);
+    r.st.relief_var_m2 = 4.0;
+    for (int i = 0; i < 100; i++) {
+        rig_step(&r, ((i / 5) % 2 == 0) ? 3.0 : -3.0, false);
+        const eskf_channel_t *ch = &r.st.kf.ch[ESKF_CH_RANGE];
+        if (((ch->status & ESKF_CS_FUSED) != 0u) && (ch->nis[0] > 1e-12)) {
+            const double s_var = (ch->innov[0] * ch->innov[0]) / ch->nis[0];
+            assert_true(s_var > 4.0 * r.cfg.relief_corr_max);
+        }
+    }
+    assert_near(r.st.relief_var_m2, 4.0, 1e-12);
+    for (int lie = 0; lie < 2; lie++) {
+        rig_init(&r);
+        r.no_vel = true;
+        r.cfg.relief_learn_len_m = 100.0; /* 2 m a step at 100 m/s: 2 % a step */
+        r.up.v0_mci_mps = vec3_make(0.0, 100.0, 0.0);
+        rig_step(&r, 0.0, true);
+        for (int i = 0; i < 300; i++) {
+            rig_step(&r, (lie == 0) ? 0.0 : (((i / 10) % 2 == 0) ? 3.0 : -3.0), false);
+        }
+        if (lie == 0) {
+            assert_true(r.st.relief_var_m2 < 0.01);
+        } else {
+            assert_true((r.st.relief_var_m2 > 4.0) && (r.st.relief_var_m2 < 12.0));
+        }
+    }
+    nav_filter_config_t c;
+    nav_filter_config_default(&c);
+    c.relief_corr_max = 0.5;
+    assert_false(nav_filter_config_validate(&c));
+    nav_filter_config_default(&c);
+    c.relief_learn_len_m = 0.0;
+    assert_false(nav_filter_config_validate(&c));
+}
+
 /* cov_every: the nominal state every step, the covariance and the updates every cov_every steps (and
  * on a star sample); the Moon is the one given at the filter's start. */
 static void test_fusion_every_cov_every_steps(void **s)
@@ -210,6 +254,7 @@ int main(void)
         cmocka_unit_test(test_first_sample_learns_and_reset_forgets),
         cmocka_unit_test(test_config_terrain_fields_checked),
         cmocka_unit_test(test_fusion_every_cov_every_steps),
+        cmocka_unit_test(test_relief_learnt_over_the_track),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

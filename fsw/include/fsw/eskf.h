@@ -124,6 +124,9 @@ typedef struct {
     double range_bias_sigma_m;   /**< [m] range bias 1-sigma (not estimated) */
     double terrain_sigma_m;      /**< [m] terrain relief about the datum at zero range */
     double terrain_sigma_frac;   /**< [m/m] relief growth with slant range */
+    double terrain_var_m2;       /**< [m^2] relief about the datum under the beam, as an equivalent white
+                                      range variance at the fusion rate (its correlation along the track
+                                      folded in); 0 in the defaults, set each fusion by nav_filter.c */
     double range_min_m;          /**< [m] */
     double range_max_m;          /**< [m] */
     double range_incidence_max_rad; /**< [rad] beam incidence beyond which range is refused */

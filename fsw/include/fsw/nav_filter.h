@@ -75,6 +75,10 @@ typedef struct {
     double agl_max_off_nadir_rad; /**< [rad] a beam this close to the local down measures the height */
     double agl_jump_max_m;     /**< [m] a refused beam this far off the learnt terrain offset is not flown */
     double terrain_gain;       /**< [-] per-step low-pass gain of the terrain offset (agl - datum altitude) */
+    double relief_learn_len_m; /**< [m] ground track over which the relief variance is learnt (the offset's
+                                    spread about its low-pass, less the range noise; docs/navigation.md "Relief") */
+    double relief_corr_len_m;  /**< [m] correlation length of the relief along the ground track */
+    double relief_corr_max;    /**< [-] cap of the correlation factor 2 tau / dt (tau = length / ground speed) */
     double init_max_age_s;     /**< [s] the uplink is used only this close to its time of validity */
     uint32_t imu_hold_max;     /**< consecutive steps without a valid IMU sample after which the solution is
                                     invalid (the filter holds the last sample; fsw.c then dead-reckons and
@@ -96,6 +100,9 @@ typedef struct {
     double terrain_off_m;      /**< [m] height of the terrain under the trusted beam above the datum, low-passed */
     bool terrain_off_valid;    /**< terrain_off_m was learnt from at least one trusted sample */
     uint32_t terrain_off_beam; /**< the beam it was learnt on */
+    double relief_var_m2;      /**< [m^2] variance of the relief under the trusted beam about its low-pass
+                                    (the range noise removed; may dip below 0, used as >= 0) */
+    double relief_t_s;         /**< [s] time of its last update */
 } nav_filter_state_t;
 
 /** Where a solution's agl_m comes from. */
