@@ -32,13 +32,13 @@ $(PIL_SETUP): tools/setup.sh | $(SETUP)
 	@for t in $(QEMU) arm-none-eabi-gcc; do command -v $$t > /dev/null || { echo "pil: $$t missing after tools/setup.sh arm"; exit 1; }; done
 	@mkdir -p $(@D) && touch $@
 
-$(PIL_OBJ)/fsw/%.o: fsw/%.c $(FSW_HDR) | $(PIL_SETUP)
+$(PIL_OBJ)/fsw/%.o: fsw/%.c $(FSW_HDR) $(ARM_FSW_DEP) | $(PIL_SETUP)
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_FSW_FLAGS) -c $< -o $@
-$(PIL_OBJ)/pil/%.o: tools/pil/%.c $(PIL_HDR) $(FSW_HDR) | $(PIL_SETUP)
+$(PIL_OBJ)/pil/%.o: tools/pil/%.c $(PIL_HDR) $(FSW_HDR) $(ARM_FSW_DEP) | $(PIL_SETUP)
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_FSW_FLAGS) $(PIL_ARM_INC) -c $< -o $@
-$(PIL_OBJ)/pil/pil_codec.o: $(PIL_GEN)/pil_codec.c $(PIL_HDR) $(FSW_HDR) | $(PIL_SETUP)
+$(PIL_OBJ)/pil/pil_codec.o: $(PIL_GEN)/pil_codec.c $(PIL_HDR) $(FSW_HDR) $(ARM_FSW_DEP) | $(PIL_SETUP)
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_FSW_FLAGS) $(PIL_ARM_INC) -c $< -o $@
 $(PIL_OBJ)/tools/arm/%.o: tools/arm/%.c $(PIL_HDR) $(FSW_HDR) | $(PIL_SETUP)

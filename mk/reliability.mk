@@ -294,7 +294,14 @@ coverage: $(COV_UNIT_BIN) | $(SETUP) ## gcov line and branch coverage of fsw/src
 ARM_DIR      := $(BUILD)/arm
 ARM_CC       := arm-none-eabi-gcc
 ARM_MCU      := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
-ARM_FSW_FLAGS = $(FSW_CFLAGS) $(ARM_MCU) --specs=nano.specs -fstack-usage
+# The flight code for the M4F images (make arm, make pil): its own warning flags, then -Os (the
+# later -O wins over FSW_CFLAGS' -O2: -8.3 KB, every double operation being a soft-float call
+# either way) and tools/arm/arm_isfinite.h forced in (isfinite as an exponent test instead of two
+# soft-float compares: -3.2 KB). Neither changes a number (IEEE soft-float routines are the same
+# calls; -std=c11 keeps -ffp-contract=off); the host build is untouched. docs/reliability.md.
+ARM_FSW_OPT   := -Os -include tools/arm/arm_isfinite.h
+ARM_FSW_FLAGS = $(FSW_CFLAGS) $(ARM_FSW_OPT) $(ARM_MCU) --specs=nano.specs -fstack-usage
+ARM_FSW_DEP   := tools/arm/arm_isfinite.h
 ARM_APP_FLAGS = -std=c11 -O2 -g -Wall -Wextra -Werror -ffunction-sections -fdata-sections -Ifsw/include \
                 $(ARM_MCU) --specs=nano.specs -fstack-usage
 ARM_FSW_OBJ  := $(patsubst %.c,$(ARM_DIR)/obj/%.o,$(FSW_SRC))
@@ -307,7 +314,7 @@ $(ARM_SETUP): tools/setup.sh | $(SETUP)
 	@bash tools/setup.sh arm
 	@mkdir -p $(@D) && touch $@
 
-$(ARM_DIR)/obj/fsw/%.o: fsw/%.c $(FSW_HDR) | $(ARM_SETUP)
+$(ARM_DIR)/obj/fsw/%.o: fsw/%.c $(FSW_HDR) $(ARM_FSW_DEP) | $(ARM_SETUP)
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_FSW_FLAGS) -c $< -o $@
 
@@ -319,15 +326,31 @@ $(ARM_ELF): $(ARM_FSW_OBJ) $(ARM_APP_OBJ) tools/arm/link.ld
 	$(ARM_CC) $(ARM_MCU) --specs=nano.specs --specs=nosys.specs -nostartfiles -T tools/arm/link.ld \
 	  -Wl,--gc-sections -Wl,-Map=$(ARM_DIR)/fsw_m4f.map $(ARM_APP_OBJ) $(ARM_FSW_OBJ) -lm -lc -lgcc -o $@
 
-# .text limit 128 KiB since issue 12 (was 64 KiB): the navigation filter (ins, eskf, quat, mat,
-# nav_filter) took the image from ~58 KiB to 80 KiB (measured, -O2). The flight processors of this
-# class (STM32F4: 512 KiB - 1 MiB of flash; the mps2-an386 PIL target: 4 MiB) hold it many times
-# over; RAM (16 KiB limit, 5.9 KiB used) and the stack (3.9 KiB of 8 KiB) are the scarcer resources.
-arm: $(ARM_ELF)            ## Cortex-M4F bare-metal image of fsw: size (.text/.data/.bss) and worst-case stack through fsw_step
+# The size goal of issue 12 is 64 KiB of .text (--text-goal: the distance is printed); the limit
+# that fails (--text-max) is 80 KiB, a guard on growth, until the flight code takes the rest (with
+# -Os and the isfinite test the image is ~78 KiB: fsw code ~47 KB, parameter table 8.7 KB, braking
+# table 4.1 KB, libm 15.6 KB, libgcc 2.3 KB; what 64 KiB takes: docs/reliability.md). RAM 16 KiB.
+# Before the size report: the ARM flight objects hold no writable data and call no heap (the host
+# nm-check, on the objects as the M4F build compiles them) and tools/arm/arm_isfinite.h agrees with
+# the C library's isfinite (tools/arm/isfinite_check.c, on the host).
+ARM_TEXT_GOAL := 65536
+ARM_TEXT_MAX  := 81920
+ARM_ISFIN_CHK := $(ARM_DIR)/isfinite_check
+$(ARM_ISFIN_CHK): tools/arm/isfinite_check.c tools/arm/arm_isfinite.h
+	@mkdir -p $(@D)
+	$(CC) -std=c11 -O2 -Wall -Wextra -Werror -Itools/arm $< -o $@
+
+arm: $(ARM_ELF) $(ARM_ISFIN_CHK) ## Cortex-M4F bare-metal image of fsw: size (.text/.data/.bss) and worst-case stack through fsw_step
 	@arm-none-eabi-gcc --version | head -1
+	@$(ARM_ISFIN_CHK)
+	@bad=$$(arm-none-eabi-nm -A $(ARM_FSW_OBJ) | grep -E ' U (malloc|calloc|realloc|free|strdup)$$'); \
+	 [ -z "$$bad" ] || { echo "arm: FAILED: heap use in the ARM flight objects:"; echo "$$bad"; exit 1; }; \
+	 rw=$$(arm-none-eabi-nm -A $(ARM_FSW_OBJ) | grep -E ' [bBdDgGsSC] '); \
+	 [ -z "$$rw" ] || { echo "arm: FAILED: writable data in the ARM flight objects:"; echo "$$rw"; exit 1; }; \
+	 echo "arm: nm: the $(words $(ARM_FSW_OBJ)) ARM flight objects have no heap calls and no writable data or bss symbols"
 	@python3 tools/arm/stack_report.py --elf $(ARM_ELF) --su-dir $(ARM_DIR)/obj --root fsw_step --root main \
-	   --objdump arm-none-eabi-objdump --size arm-none-eabi-size --text-max 131072 --ram-max 16384 \
-	   --map $(ARM_DIR)/fsw_m4f.map
+	   --objdump arm-none-eabi-objdump --size arm-none-eabi-size --text-max $(ARM_TEXT_MAX) --text-goal $(ARM_TEXT_GOAL) \
+	   --ram-max 16384 --map $(ARM_DIR)/fsw_m4f.map
 
 # ---------------------------------------------------------------- bench-fsw (callgrind)
 # tools/bench_fsw/bench_fsw.cpp flies the default landing (libfsw + libplant, as build/bin/land)

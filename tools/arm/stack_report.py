@@ -239,6 +239,8 @@ def main():
     ap.add_argument("--size", default="arm-none-eabi-size")
     ap.add_argument("--text-max", type=int, required=True, help="bytes allowed for .text (flash)")
     ap.add_argument("--ram-max", type=int, required=True, help="bytes allowed for .data + .bss")
+    ap.add_argument("--text-goal", type=int, help="the .text the image should reach (reported, not enforced: "
+                    "the distance to it is printed; --text-max is the limit that fails)")
     ap.add_argument("--isr", action="append", default=["SysTick_Handler"], help="interrupt handlers in use")
     ap.add_argument("--map", help="the linker map (for the size by origin)")
     args = ap.parse_args()
@@ -248,8 +250,12 @@ def main():
     berkeley = run([args.size, "-B", args.elf]).splitlines()[1].split()
     text, data, bss = int(berkeley[0]), int(berkeley[1]), int(berkeley[2])
     print(f"arm: {args.elf}: Cortex-M4F (thumb, fpv4-sp-d16 hard-float ABI, newlib-nano)")
-    print(f"arm: size  .text {text} B ({text / 1024:.1f} KiB; code + read-only data, target <= {args.text_max // 1024} KiB)")
-    print(f"arm: size  .data {data} B + .bss {bss} B = {data + bss} B ({(data + bss) / 1024:.2f} KiB, target <= {args.ram_max // 1024} KiB)")
+    print(f"arm: size  .text {text} B ({text / 1024:.1f} KiB; code + read-only data, limit <= {args.text_max // 1024} KiB)")
+    if args.text_goal is not None:
+        over = text - args.text_goal
+        print(f"arm: size  .text against the goal of {args.text_goal // 1024} KiB ({args.text_goal} B): "
+              + (f"{over} B ({over / 1024:.1f} KiB) above it" if over > 0 else f"met, {-over} B to spare"))
+    print(f"arm: size  .data {data} B + .bss {bss} B = {data + bss} B ({(data + bss) / 1024:.2f} KiB, limit <= {args.ram_max // 1024} KiB)")
     if text > args.text_max:
         print("arm: FAILED: .text above its target")
         fail = True
