@@ -51,10 +51,13 @@ $(PIL_ELF): $(PIL_FSW_OBJ) $(PIL_ARM_OBJ) tools/arm/link_mps2.ld tools/arm/secti
 	  -Wl,--gc-sections -Wl,-Map=$(PIL_DIR)/fsw_m4f_pil.map $(PIL_ARM_OBJ) $(PIL_FSW_OBJ) -lm -lc -lgcc -o $@
 	@arm-none-eabi-size $@
 
+# The PIL image is make arm's flight code plus the link, the codec and the parameter upload
+# (~4.6 KB): its .text limit is make arm's (ARM_TEXT_MAX, mk/reliability.mk) plus 8 KiB.
+PIL_TEXT_MAX := 90112
 .PHONY: pil-image
 pil-image: $(PIL_ELF)      ## the PIL flight image for QEMU mps2-an386 (build/pil/fsw_m4f_pil.elf): size and worst-case stack
 	@python3 tools/arm/stack_report.py --elf $(PIL_ELF) --su-dir $(PIL_OBJ) --root fsw_step --root main \
-	   --objdump arm-none-eabi-objdump --size arm-none-eabi-size --text-max 65536 --ram-max 16384 \
+	   --objdump arm-none-eabi-objdump --size arm-none-eabi-size --text-max $(PIL_TEXT_MAX) --ram-max 16384 \
 	   --map $(PIL_DIR)/fsw_m4f_pil.map
 
 # ---- host bridge: the flight app's boundary and decoders (fsw/app/boundary.c, decode.c: the objects

@@ -100,7 +100,7 @@ def readme_performance(src):
          "<= 30 000 / 100 000"),
         ("Cortex-M4F image",
          f".text {arm['text_B'] / 1024:.1f} KiB, .data+.bss {arm['ram_B'] / 1024:.1f} KiB, worst stack "
-         f"{arm['stack_B'] / 1024:.1f} KiB (`make arm`; {_when(arm, src)})", "<= 128 KiB / 16 KiB"),
+         f"{arm['stack_B'] / 1024:.1f} KiB (`make arm`; {_when(arm, src)})", "<= 80 KiB (goal 64 KiB) / 16 KiB"),
         ("fsw coverage by the unit tests",
          f"{cov['lines_pct']:.1f} % lines, {cov['branches_pct']:.1f} % branches (`make coverage`; {_when(cov, src)})",
          ">= 95 / 90 %"),
