@@ -43,7 +43,13 @@ constexpr int kMeanGrid = 240;             ///< [px] samples per side of that sq
 constexpr uint64_t kBoulderSalt = 0xB01D3125ULL;
 constexpr uint64_t kWaveSalt = 0x5107E5ULL;
 
-int64_t cell_index(double x_m, double cell_m) { return static_cast<int64_t>(std::floor(x_m / cell_m)); }
+/// floor(x / cell) as an integer: the value of static_cast<int64_t>(std::floor(x_m / cell_m)) for
+/// every quotient an int64_t holds, without the library call (point queries make ~50 a query).
+int64_t cell_index(double x_m, double cell_m) {
+  const double q = x_m / cell_m;
+  const int64_t t = static_cast<int64_t>(q);  // truncated toward 0
+  return static_cast<double>(t) > q ? t - 1 : t;
+}
 
 /// Inverse CDF of N(>D) ~ D^-b truncated to [lo, hi): D for the uniform u in [0, 1), with
 /// a = lo^-b and c = hi^-b precomputed by the caller.
@@ -143,7 +149,8 @@ double CraterField::regional_m(double east_m, double north_m) const {
   return h;
 }
 
-void CraterField::size_crater(int k, int64_t ix, int64_t iy, int i, double ud, double uf, Crater* c) const {
+void CraterField::size_crater(int k, int64_t ix, int64_t iy, int i, double ud, double uf, Crater* c,
+                              bool with_id) const {
   const ClassConst& cc = consts_[static_cast<size_t>(k)];
   const double fresh_min = cfg_.min_freshness;
   c->diameter_m = power_law_ac(cc.pow_lo, cc.pow_hi, cfg_.sfd_slope, ud);
@@ -152,6 +159,7 @@ void CraterField::size_crater(int k, int64_t ix, int64_t iy, int i, double ud, d
   c->rim_m = cfg_.rim_ratio * q * c->diameter_m;
   c->boulders = uf >= kFreshWithBoulders && c->diameter_m >= cfg_.boulder_crater_min_d_m &&
                 cfg_.boulder_density_per_m2 > 0.0;
+  if (!with_id && !c->boulders) return;
   c->id = hash_keys(cfg_.seed ^ kBoulderSalt, static_cast<uint64_t>(k),
                     hash_keys(static_cast<uint64_t>(ix), static_cast<uint64_t>(iy)), static_cast<uint64_t>(i));
 }
@@ -283,7 +291,7 @@ double CraterField::raw_height_m(double e, double n) const {
     for (LazyCrater& lc : cached_block(k, ix0, ix1, iy0, iy1)) {
       if (lc.c.east_m < e0 || lc.c.east_m > e1 || lc.c.north_m < n0 || lc.c.north_m > n1) continue;
       if (!lc.sized) {  // sized once, on its first visit (the draws for_each_crater would make)
-        size_crater(k, lc.ix, lc.iy, lc.i, lc.ud, lc.uf, &lc.c);
+        size_crater(k, lc.ix, lc.iy, lc.i, lc.ud, lc.uf, &lc.c, false);
         lc.sized = true;
       }
       visit(lc.c);

@@ -142,7 +142,10 @@ class CraterField : public HeightField {
   template <class Fn>
   void draw_cell(int k, int64_t ix, int64_t iy, Fn&& fn) const;
   /// The size, depth, rim, boulders and id of crater i of cell (ix, iy) of class k.
-  void size_crater(int k, int64_t ix, int64_t iy, int i, double ud, double uf, Crater* c) const;
+  /// With `with_id` false the id is left alone (it only seeds boulders; point queries draw it
+  /// for the craters that carry them).
+  void size_crater(int k, int64_t ix, int64_t iy, int i, double ud, double uf, Crater* c,
+                   bool with_id = true) const;
   /// A crater of the point-query cache: centre drawn, sized on its first use.
   struct LazyCrater {
     Crater c;
