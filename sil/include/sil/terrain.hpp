@@ -199,7 +199,7 @@ class CraterField : public HeightField {
     bool set = false;
   };
   static constexpr size_t kMemoSlots = 8;
-  static constexpr size_t kBlockWays = 64;  ///< blocks kept per class (direct-mapped)
+  static constexpr size_t kBlockWays = 256;  ///< blocks kept per class (direct-mapped)
   mutable std::mutex cache_mu_;
   mutable std::vector<Block> blocks_;  ///< kBlockWays per class
   mutable std::array<Memo, kMemoSlots> memo_{};
