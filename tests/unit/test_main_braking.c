@@ -308,6 +308,108 @@ static void test_hump_raises_the_reference(void **s)
     assert_false(braking_step(&c, &st, &in, &out));
 }
 
+/** The hump's shape, 16 q^2 (1 - q)^2 with q = (v - v_terminal) / (v_entry - v_terminal): its value
+ *  at a speed, and the reference rate it adds (independently: the finite difference of the altitude
+ *  reference over the speed times the speed's rate from integrating the planar dynamics). */
+static void test_hump_shape_and_its_rate(void **s)
+{
+    (void)s;
+    const braking_config_t c = cfg();
+    const double a_m = 1500.0;
+    braking_input_t in = on_ref(ROW);
+    const double v0 = in.speed_mps;
+    const double entry = v0 + 400.0;
+    const double q = (v0 - c.terminal_speed_mps) / (entry - c.terminal_speed_mps);
+    braking_state_t st;
+    braking_reset(&st);
+    braking_output_t flat;
+    braking_output_t hump;
+    assert_true(braking_step(&c, &st, &in, &flat));
+    st.speed_entry_mps = entry;
+    st.alt_offset_m = 0.0;
+    in.hump_m = a_m;
+    assert_true(braking_step(&c, &st, &in, &hump));
+    assert_near(hump.alt_ref_m - flat.alt_ref_m, a_m * 16.0 * q * q * (1.0 - q) * (1.0 - q), 1e-6);
+    /* the rate: d(hump term)/dv by central difference at the same table point, times dv/dt */
+    const double dv = 1e-3;
+    double h_of_v[2];
+    for (int k = 0; k < 2; k++) {
+        braking_input_t x = in;
+        x.speed_mps = v0 + ((k == 0) ? -dv : dv);
+        braking_output_t o1;
+        braking_output_t o0;
+        assert_true(braking_step(&c, &st, &x, &o1));
+        x.hump_m = 0.0;
+        assert_true(braking_step(&c, &st, &x, &o0));
+        h_of_v[k] = o1.alt_ref_m - o0.alt_ref_m;
+    }
+    const double dh_dv = (h_of_v[1] - h_of_v[0]) / (2.0 * dv);
+    const double acc = c.thrust_N / MASS;
+    const double pr = tu_deg2rad(btable_default.rows[ROW].pitch_deg);
+    double vh = tu_norm(in.vh_mci_mps);
+    double vz = in.vz_mps;
+    const double h = 1e-6;
+    for (int k = 0; k < 1000; k++) {
+        vh -= acc * cos(pr) * h;
+        vz += ((acc * sin(pr)) - in.gravity_mps2) * h;
+    }
+    const double dvdt = (hypot(vh, vz) - in.speed_mps) / 1e-3;
+    assert_true(fabs(dh_dv * dvdt) > 1.0); /* a rate that matters */
+    assert_rel_near(hump.vz_ref_mps - flat.vz_ref_mps, dh_dv * dvdt, 1e-4);
+}
+
+/** At the terminal speed the hump has no value and no rate: the reference and its rate are the
+ *  table's just above and just below (no kink for the terminal part to absorb). */
+static void test_hump_fades_without_a_kink(void **s)
+{
+    (void)s;
+    const braking_config_t c = cfg();
+    braking_state_t st;
+    braking_reset(&st);
+    braking_input_t in = on_ref(5u);
+    braking_output_t out;
+    assert_true(braking_step(&c, &st, &in, &out));
+    st.alt_offset_m = 0.0;
+    st.speed_entry_mps = 1700.0;
+    in.hump_m = -2500.0;
+    for (int k = 0; k < 2; k++) {
+        braking_input_t x = in;
+        x.speed_mps = c.terminal_speed_mps + ((k == 0) ? -0.01 : 0.01);
+        braking_output_t with;
+        braking_output_t without;
+        assert_true(braking_step(&c, &st, &x, &with));
+        x.hump_m = 0.0;
+        assert_true(braking_step(&c, &st, &x, &without));
+        assert_near(with.alt_ref_m, without.alt_ref_m, 1e-3);
+        assert_near(with.vz_ref_mps, without.vz_ref_mps, 1e-3);
+    }
+}
+
+/** The entry offset's rate: the offset fades linearly with the speed, so the reference rate gains
+ *  offset / (v_entry - v_gate) times dv/dt (negative: a start above the table descends faster). */
+static void test_entry_offset_adds_its_rate(void **s)
+{
+    (void)s;
+    const braking_config_t c = cfg();
+    braking_state_t st;
+    braking_reset(&st);
+    braking_input_t in = on_ref(ROW);
+    in.alt_m += 500.0; /* entry 500 m above the table */
+    braking_output_t first;
+    assert_true(braking_step(&c, &st, &in, &first));
+    assert_near(first.alt_ref_m, in.alt_m, 1e-9);
+    st.speed_entry_mps = in.speed_mps + 500.0; /* as if entered faster: the offset now fades */
+    braking_output_t later;
+    assert_true(braking_step(&c, &st, &in, &later));
+    const double v_end = btable_default.rows[0].speed_mps;
+    assert_true(later.vz_ref_mps < btable_default.rows[ROW].vz_mps - 0.1);
+    assert_near(later.alt_ref_m, btable_default.rows[ROW].alt_m + (500.0 * (in.speed_mps - v_end) / (st.speed_entry_mps - v_end)), 1e-6);
+    st.alt_offset_m = 0.0;
+    braking_output_t none;
+    assert_true(braking_step(&c, &st, &in, &none));
+    assert_near(none.vz_ref_mps, btable_default.rows[ROW].vz_mps, 1e-12);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -326,6 +428,9 @@ int main(void)
         cmocka_unit_test(test_no_horizontal_speed_thrusts_up),
         cmocka_unit_test(test_lateral_acceleration_tilts_the_thrust),
         cmocka_unit_test(test_hump_raises_the_reference),
+        cmocka_unit_test(test_hump_shape_and_its_rate),
+        cmocka_unit_test(test_hump_fades_without_a_kink),
+        cmocka_unit_test(test_entry_offset_adds_its_rate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

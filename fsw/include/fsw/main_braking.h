@@ -24,7 +24,11 @@
  * state) when the speed does, whatever the thrust, mass or entry error; on the reference the
  * correction is zero and the optimum is flown unchanged.
  *
- * Targeting (targeting.h, issue 13): the altitude reference gains the hump hump_m 4 s (1 - s)
+ * Reference rate: vz_ref = vz_table + (dh'/dv) dv/dt, dh'/dv the derivative of the offset and hump
+ * terms with the speed, dv/dt the speed's rate at the table's angle: the rate of the altitude
+ * reference actually flown (with the table's rate alone the loop lags a moving reference by
+ * kd/kp = 2 z / w times its rate: ~1 km behind a 2.5 km hump).
+ * Targeting (targeting.h, issue 13): the altitude reference gains the hump hump_m 16 q^2 (1 - q)^2
  * (downrange) and the thrust direction the lateral acceleration lat_acc_mci_mps2 (crossrange),
  * both found by the predictor-corrector; zero on the nominal.
  */
@@ -65,7 +69,8 @@ typedef struct {
     double mass_kg;        /**< [kg] estimated mass (over the thrust-acceleration scale) */
     double gravity_mps2;   /**< [m/s^2] local gravity GM / r^2 (for the time to the gate) */
     double hump_m;         /**< [m] targeting's downrange corrector: the altitude reference gains
-                            *   hump_m 4 s (1 - s), s the entry-offset weight (1 at entry, 0 at the gate) */
+                            *   hump_m 16 q^2 (1 - q)^2, q 1 at entry to 0 at terminal_speed_mps (value and
+                            *   rate 0 at both ends: the terminal part starts on the table's profile) */
     vec3_t lat_acc_mci_mps2; /**< [m/s^2] targeting's crossrange corrector, added to the thrust
                               *   acceleration (its direction; the magnitude stays thrust_N) */
 } braking_input_t;

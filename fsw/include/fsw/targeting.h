@@ -21,7 +21,7 @@
  * Correctors (full thrust stays: the table is the free-range fuel optimum, so a small change of
  * the range costs fuel only to second order, docs/optimal.md):
  *   downrange: the amplitude A of an altitude hump added to the table's altitude reference,
- *     A 4 q (1 - q), q from 1 at the entry speed to 0 at the terminal segment's speed
+ *     A 16 q^2 (1 - q)^2, q from 1 at the entry speed to 0 at the terminal segment's speed
  *     (braking_input_t.hump_m): a hump
  *     up brakes later (more range), down earlier (less). A is found by a secant step on the
  *     predicted downrange miss at each re-solve (two predictions);
@@ -47,7 +47,7 @@
 #define TGT_PRED_STEPS_MAX 1500u  /**< predictor steps at most (1500 s) */
 #define TGT_FREEZE_S 25.0         /**< [s] crossrange corrector off below this predicted time to the gate */
 #define TGT_DOWN_FREEZE_S 45.0    /**< [s] hump held below this predicted time to the gate (its authority,
-                                   *   4 s (1 - s), fades toward the gate; the terminal part flies the rest) */
+                                   *   16 q^2 (1 - q)^2, fades toward the gate; the terminal part flies the rest) */
 #define TGT_HUMP_STEP_MAX_M 500.0 /**< [m] |change of A| per re-solve at most */
 #define TGT_HUMP_MAX_M 2500.0     /**< [m] |A| at most (the nominal flies 3..17.7 km high) */
 #define TGT_HUMP_PROBE_M 100.0    /**< [m] secant probe of A */
