@@ -97,7 +97,7 @@
     X(62, "fine_law.tgo_max_s", fine_law.tgo_max_s, (200.0), "s", 0.1, 5000.0, "design: time-to-go scan range") \
     X(63, "fine_law.research_period_s", fine_law.research_period_s, (1e9), "s", 0.02, 1000000000.0, "design: T chosen once per target, then counted down (as Apollo)") \
     X(64, "fine_law.tgo_freeze_s", fine_law.tgo_freeze_s, (3.0), "s", 0.0, 100.0, "design: the plan's end is stiff; keep T counting down there") \
-    X(65, "fine_law.tgo_floor_s", fine_law.tgo_floor_s, (5.0), "s", 0.02, 100.0, "design: closed-loop bandwidth 2.6/T = 0.5 rad/s at most, slow enough for the 10 deg/s axis") \
+    X(65, "fine_law.tgo_floor_s", fine_law.tgo_floor_s, (3.0), "s", 0.02, 100.0, "design: 2.6/T = 0.87 rad/s; at 5 s the divert was still 0.11 m/s at 30 m in 2 of 40 crater runs (issue 13 s4)") \
     X(66, "fine_law.arrive_pos_m", fine_law.arrive_pos_m, (0.3), "m", 0.0, 100.0, "design: arrival tolerance (inside every gate's)") \
     X(67, "fine_law.arrive_vel_mps", fine_law.arrive_vel_mps, (0.05), "m/s", 0.0, 10.0, "design") \
     X(68, "fine_law.thrust_lo_margin", fine_law.thrust_lo_margin, (0.0), "-", 0.0, 0.9, "optimum: coast at the engine minimum") \
