@@ -67,7 +67,9 @@ static bool gates_ok(const fsw_config_t *cfg)
            (cfg->fine_end_alt_m < cfg->hover_alt_m) && (cfg->cutoff_alt_m < cfg->fine_end_alt_m) &&
            pos(cfg->gate_margin_m) && (cfg->gate_margin_m < cfg->cutoff_alt_m) &&
            ((cfg->hover_alt_m - cfg->coarse_floor_margin_m) > cfg->fine_end_alt_m) &&
-           ((cfg->fast_end_alt_m + cfg->fast_adjustment.end_margin_m) < cfg->braking_end_alt_m);
+           ((cfg->fast_end_alt_m + cfg->fast_adjustment.end_margin_m) < cfg->braking_end_alt_m) &&
+           pos(cfg->braking_floor_margin_m) &&
+           ((cfg->fast_end_alt_m + cfg->fast_adjustment.end_margin_m) < (cfg->braking_end_alt_m - cfg->braking_floor_margin_m));
 }
 
 static bool sites_ok(const fsw_config_t *cfg)

@@ -11,11 +11,14 @@
 const phase_desc_t *phase_desc(fsw_phase_t p)
 {
     /* The phase table. The gates are the brief's; fine avoidance and slow descent end on arrival
-     * (their altitude floors sit a margin below the target as a safety net only). */
+     * (their altitude floors sit a margin below the target as a safety net only). Main braking ends
+     * on its speed gate: its law brings the altitude to the gate's at that speed, and the beam's
+     * altitude, which reads tens of metres low over crater rims, would end it early and fast (issue
+     * 13 section 4); its floor, braking_floor_margin_m below, is the safety net. */
     static const phase_desc_t k_phases[PHASE_COUNT] = {
         [PHASE_MAIN_BRAKING] = {.entry = PHASE_ENTRY_NONE, .hold_law = PHASE_LAW_NONE, .hold_target = PHASE_ALT_NONE, .law = PHASE_LAW_MAIN_BRAKING,
-                                .target = PHASE_ALT_NONE, .end_when = PHASE_COND_ALT_GATE | PHASE_COND_SPEED_GATE,
-                                .gate_alt = PHASE_ALT_BRAKING_END, .floor_alt = PHASE_ALT_NONE,
+                                .target = PHASE_ALT_NONE, .end_when = PHASE_COND_SPEED_GATE,
+                                .gate_alt = PHASE_ALT_BRAKING_END, .floor_alt = PHASE_ALT_BRAKING_FLOOR,
                                 .timeout = PHASE_TIMEOUT_NONE, .next = PHASE_FAST_ADJUSTMENT,
                                 .nav_lost = PHASE_NAV_LOST_DEAD_RECKON, .terminal = 0u},
         [PHASE_FAST_ADJUSTMENT] = {.entry = PHASE_ENTRY_FRAME_BELOW, .hold_law = PHASE_LAW_NONE, .hold_target = PHASE_ALT_NONE,

@@ -72,8 +72,9 @@ double fsw_phase_altitude(const fsw_config_t *cfg, phase_alt_t a, double *vz_mps
                             cfg->fine_end_alt_m,
                             cfg->fine_end_alt_m - cfg->gate_margin_m,
                             cfg->cutoff_alt_m,
-                            cfg->cutoff_alt_m - (0.5 * cfg->gate_margin_m)};
-    const double rate_mps[] = {0.0, 0.0, cfg->fast_end_vz_mps, 0.0, 0.0, cfg->fine_end_vz_mps, 0.0, 0.0, 0.0};
+                            cfg->cutoff_alt_m - (0.5 * cfg->gate_margin_m),
+                            cfg->braking_end_alt_m - cfg->braking_floor_margin_m};
+    const double rate_mps[] = {0.0, 0.0, cfg->fast_end_vz_mps, 0.0, 0.0, cfg->fine_end_vz_mps, 0.0, 0.0, 0.0, 0.0};
     const uint32_t i = ((uint32_t)a < (uint32_t)(sizeof alt_m / sizeof alt_m[0])) ? (uint32_t)a : 0u;
     if (vz_mps != NULL) {
         *vz_mps = rate_mps[i];

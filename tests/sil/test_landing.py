@@ -52,10 +52,11 @@ BRIEF_GATES = {
 # state and gives the law the ground-relative velocity (before: 1172.857 / 533.447,
 # 1125.615 / 515.748, 1173.949 / 534.628). issue 13 section 4 (gates): main braking's reference
 # rate includes the rate of the entry offset and of the targeting's hump, and the hump is
-# 16 q^2 (1 - q)^2 (before: 1173.584 / 535.106, 1126.188 / 517.048, 1174.750 / 536.987).
-# MEASURED: this branch's landings.
-MEASURED = {"sil/scenarios/default.toml": (1173.394, 534.188), "sil/scenarios/west_light.toml": (1123.565, 513.692),
-            "sil/scenarios/craters.toml": (1174.722, 537.287)}
+# 16 q^2 (1 - q)^2 (before: 1173.584 / 535.106, 1126.188 / 517.048, 1174.750 / 536.987); main braking
+# ends on its speed gate, its altitude floor 100 m below the safety net (before: 1173.394 / 534.188,
+# 1123.565 / 513.692, 1174.722 / 537.287). MEASURED: this branch's landings.
+MEASURED = {"sil/scenarios/default.toml": (1173.399, 534.188), "sil/scenarios/west_light.toml": (1123.565, 513.692),
+            "sil/scenarios/craters.toml": (1174.649, 537.128)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 

@@ -135,7 +135,9 @@ static void to_fast_adjustment(void)
 {
     fsw_input_t in = at_ll(33.1, SITE_LON, 15000.0, 1692.53, 0.0, DT);
     assert_int_equal(step(&in).phase, PHASE_MAIN_BRAKING);
-    in = at(2999.5, 57.0, -25.0, DT); /* the 3 km gate */
+    in = at(2999.5, 57.0, -25.0, DT); /* at 3 km, 62 m/s: main braking ends on its speed gate, not yet */
+    assert_int_equal(step(&in).phase, PHASE_MAIN_BRAKING);
+    in = at(2999.5, 51.0, -25.0, DT); /* the gate: 3 km, 56.8 m/s */
     const fsw_output_t o = step(&in);
     assert_int_equal(o.phase, PHASE_FAST_ADJUSTMENT);
     assert_true(o.engine_on);
@@ -206,6 +208,19 @@ static void test_every_phase_in_order(void **s)
     assert_int_equal(o.phase, PHASE_TOUCHDOWN);
     assert_int_equal(o.faults_latched, 0u);
     assert_int_equal(o.site_rejects, 0u);
+}
+
+/** Main braking's safety net: far below the 3 km gate (braking_floor_margin_m) it ends whatever the
+ *  speed; just above that floor it does not. */
+static void test_braking_floor_ends_main_braking(void **s)
+{
+    (void)s;
+    fsw_input_t in = at_ll(33.1, SITE_LON, 15000.0, 1692.53, 0.0, DT);
+    assert_int_equal(step(&in).phase, PHASE_MAIN_BRAKING);
+    in = at(2901.0, 80.0, -40.0, DT); /* 99 m below the gate, 89 m/s */
+    assert_int_equal(step(&in).phase, PHASE_MAIN_BRAKING);
+    in = at(2899.0, 80.0, -40.0, DT); /* below the 100 m floor */
+    assert_int_equal(step(&in).phase, PHASE_FAST_ADJUSTMENT);
 }
 
 static void test_plan_uses_geometric_altitude_without_altimeter(void **s)
@@ -518,7 +533,7 @@ static void test_no_target_frame_is_a_guidance_fault(void **s)
      * guidance fault raised. */
     fsw_input_t in = at_ll(89.0, 0.0, 15000.0, 1692.53, 0.0, DT);
     assert_int_equal(step(&in).phase, PHASE_MAIN_BRAKING);
-    in = at_ll(90.0, 0.0, 2999.0, 57.0, -25.0, DT);
+    in = at_ll(90.0, 0.0, 2999.0, 51.0, -25.0, DT);
     assert_int_equal(step(&in).phase, PHASE_FAST_ADJUSTMENT);
     in = at_ll(90.0, 0.0, 2500.0, 0.0, -12.0, DT);
     const fsw_output_t o1 = step(&in);
@@ -636,6 +651,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_every_phase_in_order, setup),
+        cmocka_unit_test_setup(test_braking_floor_ends_main_braking, setup),
         cmocka_unit_test_setup(test_plan_uses_geometric_altitude_without_altimeter, setup),
         cmocka_unit_test_setup(test_coarse_site_rejects, setup),
         cmocka_unit_test_setup(test_coarse_site_timeout, setup),

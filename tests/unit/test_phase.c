@@ -14,8 +14,10 @@ static fsw_phase_t next(fsw_phase_t p, uint32_t c) { return phase_next(p, c, 0, 
 static void test_expected_sequence(void **s)
 {
     (void)s;
-    assert_int_equal(next(PHASE_MAIN_BRAKING, PHASE_COND_ALT_GATE), PHASE_FAST_ADJUSTMENT);
+    /* main braking ends on its speed gate (issue 13 section 4), its altitude floor the safety net */
+    assert_int_equal(next(PHASE_MAIN_BRAKING, PHASE_COND_ALT_GATE), PHASE_MAIN_BRAKING);
     assert_int_equal(next(PHASE_MAIN_BRAKING, PHASE_COND_SPEED_GATE), PHASE_FAST_ADJUSTMENT);
+    assert_int_equal(next(PHASE_MAIN_BRAKING, PHASE_COND_FLOOR), PHASE_FAST_ADJUSTMENT);
     assert_int_equal(next(PHASE_FAST_ADJUSTMENT, PHASE_COND_ALT_GATE), PHASE_COARSE_AVOIDANCE);
     assert_int_equal(next(PHASE_COARSE_AVOIDANCE, PHASE_COND_ARRIVED), PHASE_FINE_AVOIDANCE);
     assert_int_equal(next(PHASE_FINE_AVOIDANCE, PHASE_COND_ARRIVED), PHASE_SLOW_DESCENT);
@@ -30,7 +32,7 @@ static void test_foreign_conditions_do_nothing(void **s)
 {
     (void)s;
     assert_int_equal(next(PHASE_MAIN_BRAKING, PHASE_COND_ARRIVED), PHASE_MAIN_BRAKING);
-    assert_int_equal(next(PHASE_MAIN_BRAKING, PHASE_COND_ALT_AHEAD | PHASE_COND_FLOOR), PHASE_MAIN_BRAKING);
+    assert_int_equal(next(PHASE_MAIN_BRAKING, PHASE_COND_ALT_AHEAD | PHASE_COND_ALT_GATE), PHASE_MAIN_BRAKING);
     assert_int_equal(next(PHASE_FAST_ADJUSTMENT, PHASE_COND_SPEED_GATE | PHASE_COND_ARRIVED), PHASE_FAST_ADJUSTMENT);
     assert_int_equal(next(PHASE_COARSE_AVOIDANCE, PHASE_COND_ALT_GATE | PHASE_COND_SPEED_GATE), PHASE_COARSE_AVOIDANCE);
     assert_int_equal(next(PHASE_SLOW_DESCENT, PHASE_COND_ALT_GATE), PHASE_SLOW_DESCENT);
@@ -50,7 +52,7 @@ static void test_safety_nets(void **s)
     assert_int_equal(next(PHASE_FINE_AVOIDANCE, PHASE_COND_FLOOR), PHASE_SLOW_DESCENT);
     assert_int_equal(next(PHASE_SLOW_DESCENT, PHASE_COND_FLOOR), PHASE_FREE_FALL);
     assert_int_equal(next(PHASE_FREE_FALL, PHASE_COND_TIMEOUT), PHASE_TOUCHDOWN);
-    /* the braking phases have no safety net: their gates are the brief's */
+    /* main braking's net is its floor (no timeout); fast adjustment has none: its gate is the brief's */
     assert_int_equal(next(PHASE_MAIN_BRAKING, PHASE_COND_TIMEOUT), PHASE_MAIN_BRAKING);
     assert_int_equal(next(PHASE_FAST_ADJUSTMENT, PHASE_COND_FLOOR), PHASE_FAST_ADJUSTMENT);
 }
@@ -101,7 +103,7 @@ static void test_nav_lost_reactions(void **s)
     assert_int_equal(phase_desc(PHASE_MAIN_BRAKING)->nav_lost, PHASE_NAV_LOST_DEAD_RECKON);
     assert_int_equal(phase_desc(PHASE_FAST_ADJUSTMENT)->nav_lost, PHASE_NAV_LOST_DEAD_RECKON);
     /* the gates still fire while dead reckoning */
-    assert_int_equal(next(PHASE_MAIN_BRAKING, PHASE_COND_NAV_LOST | PHASE_COND_ALT_GATE), PHASE_FAST_ADJUSTMENT);
+    assert_int_equal(next(PHASE_MAIN_BRAKING, PHASE_COND_NAV_LOST | PHASE_COND_SPEED_GATE), PHASE_FAST_ADJUSTMENT);
     /* free fall and touchdown do not care */
     assert_int_equal(next(PHASE_FREE_FALL, PHASE_COND_NAV_LOST), PHASE_FREE_FALL);
     assert_int_equal(next(PHASE_TOUCHDOWN, PHASE_COND_NAV_LOST), PHASE_TOUCHDOWN);

@@ -134,6 +134,7 @@ typedef struct {
     double cutoff_alt_m;       /**< [m] engine cut altitude */
     fsw_descent_law_t slow_law;
     double gate_margin_m;      /**< [m] safety-net altitude floor below the fine and slow targets */
+    double braking_floor_margin_m; /**< [m] safety-net floor of main braking below braking_end_alt_m (the phase ends on its speed gate) */
     /* Coast-brake law of phases 3-5 (coast_brake.h) */
     double descent_freeze_speed_mps; /**< [m/s] the burn's deceleration is held this close to the target rate */
     double descent_speed_gain_ps;    /**< [1/s] gain of the descent-rate hold at a law's speed limit */

@@ -109,7 +109,8 @@ typedef enum {
     PHASE_ALT_FINE_END,   /**< fine_end_alt_m (30 m, at most fine_end_vz_mps) */
     PHASE_ALT_FINE_FLOOR, /**< fine_end_alt_m - gate_margin_m */
     PHASE_ALT_CUTOFF,     /**< cutoff_alt_m (4 m, rate 0) */
-    PHASE_ALT_CUTOFF_FLOOR/**< cutoff_alt_m - gate_margin_m / 2 */
+    PHASE_ALT_CUTOFF_FLOOR,/**< cutoff_alt_m - gate_margin_m / 2 */
+    PHASE_ALT_BRAKING_FLOOR/**< braking_end_alt_m - braking_floor_margin_m (main braking's safety net) */
 } phase_alt_t;
 
 /** Timeouts of the configuration a descriptor refers to. */
