@@ -256,10 +256,12 @@ def test_generated_scenario_is_accepted_and_flown(tmp_path):
 SUCCESS_FLOOR = 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 section 4, measured on the merged main of 2026-12-18 (rotating Moon, "
-                   "19-state filter, targeting, quintic descent): 46/50 (all flat runs; craters seeds 3704222595, "
-                   "2982506103 and 779833627 main_braking.speed_at_3km 58.1-59.1 m/s, 3944866792 "
-                   "fine_avoidance.horizontal_speed_at_30m 0.114 m/s; make montecarlo-run RUN_SEED=... BASE=craters)")
+@pytest.mark.xfail(strict=True, reason="issue 13 section 4, measured on branch gates (2026-12-18): 49/50. The guidance "
+                   "misses are fixed (main braking's reference rate and hump, its speed-gate end, fine_law.tgo_floor_s "
+                   "3 s: before 46/50); the one left is the navigation's altitude over a crater: craters seed "
+                   "3704222595 main_braking.altitude_at_end 3071 m while the onboard altitude (the range beam) reads "
+                   "~3005 m (report navigation.main_braking.alt_err_m -72 m: the vehicle is over a ~70 m deep crater "
+                   "the beam does not see); make montecarlo-run RUN_SEED=3704222595 BASE=craters")
 def test_short_campaign_meets_the_success_floor(short_campaign):
     _, s, records = short_campaign
     sc = s["success"]
