@@ -52,9 +52,12 @@ BRIEF_GATES = {
 # state and gives the law the ground-relative velocity (before: 1172.857 / 533.447,
 # 1125.615 / 515.748, 1173.949 / 534.628). issue 12 (nav): covariance and fusion at 25 Hz, an accelerometer
 # z scale-factor state, the plant's IMU noise numbers in the filter (before: 1173.584 / 535.106,
-# 1126.188 / 517.048, 1174.750 / 536.987). MEASURED: this branch's landings.
-MEASURED = {"sil/scenarios/default.toml": (1173.451, 534.728), "sil/scenarios/west_light.toml": (1126.235, 517.145),
-            "sil/scenarios/craters.toml": (1174.561, 536.811)}
+# 1126.188 / 517.048, 1174.750 / 536.987). issue 13 section 4 (gates): main braking's reference
+# rate includes the rate of the entry offset and of the targeting's hump, and the hump is
+# 16 q^2 (1 - q)^2; main braking ends on its speed gate, its altitude floor 100 m below the safety net
+# (before, nav alone: 1173.451 / 534.728, 1126.235 / 517.145, 1174.561 / 536.811). MEASURED: merged main.
+MEASURED = {"sil/scenarios/default.toml": (1173.433, 534.189), "sil/scenarios/west_light.toml": (1123.524, 513.669),
+            "sil/scenarios/craters.toml": (1174.326, 536.468)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 
