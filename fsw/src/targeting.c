@@ -24,6 +24,8 @@ void tgt_reset(tgt_state_t *st)
     st->tgo_s = 0.0;
     st->miss_down_m = 0.0;
     st->miss_cross_m = 0.0;
+    st->latency_s = 0.0;
+    st->job = (tgt_job_t){0};
 }
 
 /** The law's input at a predicted state (altitude: the start's, moved by the change of radius). */
@@ -62,48 +64,89 @@ static vec3_t gravity_at(const tgt_model_t *m, vec3_t r)
     return vec3_scale(r, -m->gm_m3ps2 / (rn * rn * rn));
 }
 
+void tgt_pred_begin(tgt_pred_t *p, const braking_state_t *bs, const tgt_start_t *s0, double hump_m)
+{
+    p->bs = *bs;
+    p->r_mci_m = s0->r_mci_m;
+    p->v_mci_mps = s0->v_mci_mps;
+    p->mass_kg = s0->mass_kg;
+    p->t_s = s0->t_s;
+    p->r0_m = vec3_norm(s0->r_mci_m);
+    p->alt0_m = s0->alt_m;
+    p->hump_m = hump_m;
+    p->steps = 0u;
+    p->ok = true;
+    p->reached = false;
+    p->done = false;
+}
+
+/** The law's altitude at a predicted state: the start's, moved by the change of radius (the terrain
+ *  under the start held). */
+static double pred_alt(const tgt_pred_t *p, vec3_t r)
+{
+    return p->alt0_m + (vec3_norm(r) - p->r0_m);
+}
+
+/** One predictor iteration: the gate test, the law, and (gate not reached) one step of the point mass. */
+static void pred_iterate(tgt_pred_t *p, const tgt_model_t *m, const braking_config_t *bc)
+{
+    const vec3_t r = p->r_mci_m;
+    const vec3_t v = p->v_mci_mps;
+    const double mass = p->mass_kg;
+    const double alt = pred_alt(p, r);
+    const vec3_t v_g = ground_velocity(m, r, v);
+    braking_input_t bi;
+    braking_output_t bo;
+    p->reached = (alt <= m->gate_alt_m) || (vec3_norm(v_g) <= m->gate_speed_mps);
+    p->ok = pred_input(m, r, v_g, alt, mass, p->hump_m, &bi) && braking_step(bc, &p->bs, &bi, &bo);
+    if (p->ok && !p->reached) {
+        /* thrust held over the step, gravity at the midpoint */
+        const vec3_t a_thr = vec3_scale(bo.dir_mci, bo.thrust_N / mass);
+        const double dt = TGT_PRED_DT_S;
+        const vec3_t a0 = vec3_add(a_thr, gravity_at(m, r));
+        const vec3_t r_mid = vec3_add(r, vec3_add(vec3_scale(v, 0.5 * dt), vec3_scale(a0, 0.125 * dt * dt)));
+        const vec3_t a_mid = vec3_add(a_thr, gravity_at(m, r_mid));
+        p->r_mci_m = vec3_add(r, vec3_add(vec3_scale(v, dt), vec3_scale(a_mid, 0.5 * dt * dt)));
+        p->v_mci_mps = vec3_add(v, vec3_scale(a_mid, dt));
+        p->mass_kg = mass - ((bo.thrust_N / m->exhaust_vel_mps) * dt);
+        p->t_s += dt;
+        p->ok = vec3_is_finite(p->r_mci_m) && vec3_is_finite(p->v_mci_mps) && (p->mass_kg > 0.0);
+    }
+    p->steps++;
+    p->done = !p->ok || p->reached || (p->steps >= TGT_PRED_STEPS_MAX);
+}
+
+bool tgt_pred_advance(tgt_pred_t *p, const tgt_model_t *m, const braking_config_t *bc, uint32_t max_steps)
+{
+    const uint32_t n = (max_steps < TGT_PRED_STEPS_MAX) ? max_steps : TGT_PRED_STEPS_MAX;
+    for (uint32_t i = 0u; (i < n) && !p->done; i++) {
+        pred_iterate(p, m, bc);
+    }
+    return p->done;
+}
+
+bool tgt_pred_result(const tgt_pred_t *p, const tgt_model_t *m, tgt_gate_t *out)
+{
+    const bool ok = p->done && p->ok;
+    if (ok) {
+        out->reached = p->reached;
+        out->t_s = p->t_s;
+        out->r_mci_m = p->r_mci_m;
+        out->v_mci_mps = p->v_mci_mps;
+        out->v_ground_mci_mps = ground_velocity(m, p->r_mci_m, p->v_mci_mps);
+        out->alt_m = pred_alt(p, p->r_mci_m);
+        out->mass_kg = p->mass_kg;
+    }
+    return ok;
+}
+
 bool tgt_predict_gate(const tgt_model_t *m, const braking_config_t *bc, const braking_state_t *bs,
                       const tgt_start_t *s0, double hump_m, tgt_gate_t *out)
 {
-    braking_state_t st = *bs;
-    vec3_t r = s0->r_mci_m;
-    vec3_t v = s0->v_mci_mps;
-    double mass = s0->mass_kg;
-    double t = s0->t_s;
-    const double r0 = vec3_norm(r);
-    bool ok = true;
-    bool reached = false;
-    for (uint32_t i = 0u; ok && !reached && (i < TGT_PRED_STEPS_MAX); i++) {
-        const double alt = s0->alt_m + (vec3_norm(r) - r0);
-        const vec3_t v_g = ground_velocity(m, r, v);
-        braking_input_t bi;
-        braking_output_t bo;
-        reached = (alt <= m->gate_alt_m) || (vec3_norm(v_g) <= m->gate_speed_mps);
-        ok = pred_input(m, r, v_g, alt, mass, hump_m, &bi) && braking_step(bc, &st, &bi, &bo);
-        if (ok && !reached) {
-            /* thrust held over the step, gravity at the midpoint */
-            const vec3_t a_thr = vec3_scale(bo.dir_mci, bo.thrust_N / mass);
-            const double dt = TGT_PRED_DT_S;
-            const vec3_t a0 = vec3_add(a_thr, gravity_at(m, r));
-            const vec3_t r_mid = vec3_add(r, vec3_add(vec3_scale(v, 0.5 * dt), vec3_scale(a0, 0.125 * dt * dt)));
-            const vec3_t a_mid = vec3_add(a_thr, gravity_at(m, r_mid));
-            r = vec3_add(r, vec3_add(vec3_scale(v, dt), vec3_scale(a_mid, 0.5 * dt * dt)));
-            v = vec3_add(v, vec3_scale(a_mid, dt));
-            mass -= (bo.thrust_N / m->exhaust_vel_mps) * dt;
-            t += dt;
-            ok = vec3_is_finite(r) && vec3_is_finite(v) && (mass > 0.0);
-        }
-    }
-    if (ok) {
-        out->reached = reached;
-        out->t_s = t;
-        out->r_mci_m = r;
-        out->v_mci_mps = v;
-        out->v_ground_mci_mps = ground_velocity(m, r, v);
-        out->alt_m = s0->alt_m + (vec3_norm(r) - r0);
-        out->mass_kg = mass;
-    }
-    return ok;
+    tgt_pred_t p;
+    tgt_pred_begin(&p, bs, s0, hump_m);
+    (void)tgt_pred_advance(&p, m, bc, TGT_PRED_STEPS_MAX); /* done: at most TGT_PRED_STEPS_MAX iterations */
+    return tgt_pred_result(&p, m, out);
 }
 
 void tgt_miss(const tgt_site_t *site, const tgt_gate_t *g, vec3_t normal_ref, double travel_m, double *down_m,
@@ -139,13 +182,12 @@ static double gate_travel(const tgt_model_t *m, const fastadj_limits_t *fl, cons
     return travel_m;
 }
 
-/** Predicted misses with the hump A (false: the prediction failed or did not reach the gate). */
-static bool miss_at(const tgt_model_t *m, const tgt_site_t *site, const braking_config_t *bc,
-                    const braking_state_t *bs, const fastadj_limits_t *fl, const tgt_start_t *s0, double hump_m,
-                    double *down_m, double *cross_m, double *tgo_s)
+/** Predicted misses of a completed prediction from s0 (false: it failed or did not reach the gate). */
+static bool miss_of(const tgt_model_t *m, const tgt_site_t *site, const fastadj_limits_t *fl, const tgt_pred_t *p,
+                    const tgt_start_t *s0, double *down_m, double *cross_m, double *tgo_s)
 {
     tgt_gate_t g;
-    bool ok = tgt_predict_gate(m, bc, bs, s0, hump_m, &g) && g.reached;
+    bool ok = tgt_pred_result(p, m, &g) && g.reached;
     if (ok) {
         const double travel_m = gate_travel(m, fl, &g);
         const vec3_t v_g = ground_velocity(m, s0->r_mci_m, s0->v_mci_mps);
@@ -171,38 +213,81 @@ static vec3_t lateral_acc(const tgt_model_t *m, const braking_config_t *bc, cons
     return a;
 }
 
+/** The secant step on the two predictions of a job, applied to the solution. */
+static void apply_solve(const tgt_model_t *m, const braking_config_t *bc, const tgt_job_t *j, double d1_m,
+                        double t_now_s, tgt_state_t *st)
+{
+    const double slope = (d1_m - j->d0_m) / j->probe_m; /* [m/m] */
+    double a_new = j->a0_m;
+    if (fabs(slope) > 1e-3) {
+        a_new = j->a0_m - fmin(fmax(j->d0_m / slope, -TGT_HUMP_STEP_MAX_M), TGT_HUMP_STEP_MAX_M);
+    }
+    st->valid = true;
+    st->t_solve_s = j->s0.t_s;
+    st->tgo_s = j->tgo0_s;
+    st->miss_down_m = j->d0_m;
+    st->miss_cross_m = j->c0_m;
+    st->latency_s = t_now_s - j->s0.t_s;
+    st->frozen = j->tgo0_s < TGT_FREEZE_S;
+    st->down_frozen = st->down_frozen || (j->tgo0_s < TGT_DOWN_FREEZE_S);
+    st->hump_m = st->down_frozen ? j->a0_m : fmin(fmax(a_new, -TGT_HUMP_MAX_M), TGT_HUMP_MAX_M);
+    st->lat_acc_mci_mps2 = st->frozen ? vec3_make(0.0, 0.0, 0.0) : lateral_acc(m, bc, &j->s0, j->c0_m, j->tgo0_s);
+}
+
+/** Captures a re-solve's start: the state, the law's state and A; its first prediction begins. */
+static void job_begin(const braking_state_t *bs, const tgt_start_t *s0, double a0_m, tgt_job_t *j)
+{
+    j->stage = 1u;
+    j->calls = 0u;
+    j->s0 = *s0;
+    j->bs0 = *bs;
+    j->a0_m = a0_m;
+    j->probe_m = (a0_m >= 0.0) ? -TGT_HUMP_PROBE_M : TGT_HUMP_PROBE_M;
+    j->d0_m = 0.0;
+    j->c0_m = 0.0;
+    j->tgo0_s = 0.0;
+    tgt_pred_begin(&j->pred, bs, s0, a0_m);
+}
+
+bool tgt_step(const tgt_model_t *m, const tgt_site_t *site, const braking_config_t *bc, const braking_state_t *bs,
+              const fastadj_limits_t *fl, const tgt_start_t *s0, uint32_t steps_per_call, tgt_state_t *st)
+{
+    bool ok = true;
+    tgt_job_t *j = &st->job;
+    const bool due = !st->valid || ((s0->t_s - st->t_solve_s) >= (TGT_PERIOD_S - 1e-9));
+    if ((j->stage == 0u) && due && !st->frozen) {
+        job_begin(bs, s0, st->hump_m, j);
+    }
+    uint32_t budget = steps_per_call;
+    j->calls = (j->stage != 0u) ? (j->calls + 1u) : j->calls;
+    /* at most two passes: the end of the first prediction, then the second one */
+    for (uint32_t k = 0u; (k < 2u) && ok && (j->stage != 0u) && (budget > 0u); k++) {
+        const uint32_t before = j->pred.steps;
+        const bool done = tgt_pred_advance(&j->pred, m, bc, budget);
+        budget -= (j->pred.steps - before);
+        if (done && (j->stage == 1u)) {
+            ok = miss_of(m, site, fl, &j->pred, &j->s0, &j->d0_m, &j->c0_m, &j->tgo0_s);
+            tgt_pred_begin(&j->pred, &j->bs0, &j->s0, j->a0_m + j->probe_m);
+            j->stage = 2u;
+        } else if (done) {
+            double d1;
+            double c1;
+            double tgo1;
+            ok = miss_of(m, site, fl, &j->pred, &j->s0, &d1, &c1, &tgo1);
+            if (ok) {
+                apply_solve(m, bc, j, d1, s0->t_s, st);
+            }
+            j->stage = 0u;
+        } else {
+            /* budget used up: the job goes on at the next step */
+        }
+    }
+    j->stage = ok ? j->stage : 0u;
+    return ok;
+}
+
 bool tgt_update(const tgt_model_t *m, const tgt_site_t *site, const braking_config_t *bc, const braking_state_t *bs,
                 const fastadj_limits_t *fl, const tgt_start_t *s0, tgt_state_t *st)
 {
-    bool ok = true;
-    const bool due = !st->valid || ((s0->t_s - st->t_solve_s) >= (TGT_PERIOD_S - 1e-9));
-    if (due && !st->frozen) {
-        double d0;
-        double c0;
-        double tgo;
-        double d1;
-        double c1;
-        double tgo1;
-        const double a0 = st->hump_m;
-        const double probe = (a0 >= 0.0) ? -TGT_HUMP_PROBE_M : TGT_HUMP_PROBE_M;
-        ok = miss_at(m, site, bc, bs, fl, s0, a0, &d0, &c0, &tgo) &&
-             miss_at(m, site, bc, bs, fl, s0, a0 + probe, &d1, &c1, &tgo1);
-        if (ok) {
-            const double slope = (d1 - d0) / probe; /* [m/m] */
-            double a_new = a0;
-            if (fabs(slope) > 1e-3) {
-                a_new = a0 - fmin(fmax(d0 / slope, -TGT_HUMP_STEP_MAX_M), TGT_HUMP_STEP_MAX_M);
-            }
-            st->valid = true;
-            st->t_solve_s = s0->t_s;
-            st->tgo_s = tgo;
-            st->miss_down_m = d0;
-            st->miss_cross_m = c0;
-            st->frozen = tgo < TGT_FREEZE_S;
-            st->down_frozen = st->down_frozen || (tgo < TGT_DOWN_FREEZE_S);
-            st->hump_m = st->down_frozen ? a0 : fmin(fmax(a_new, -TGT_HUMP_MAX_M), TGT_HUMP_MAX_M);
-            st->lat_acc_mci_mps2 = st->frozen ? vec3_make(0.0, 0.0, 0.0) : lateral_acc(m, bc, s0, c0, tgo);
-        }
-    }
-    return ok;
+    return tgt_step(m, site, bc, bs, fl, s0, TGT_PRED_STEPS_PER_CALL, st);
 }

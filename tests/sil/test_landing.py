@@ -50,9 +50,11 @@ BRIEF_GATES = {
 # scale factors (docs/navigation.md). issue 13 section 1: main braking re-solves toward
 # the target (targeting.c). issue 13 (target-rot): the targeting's predictor flies the inertial
 # state and gives the law the ground-relative velocity (before: 1172.857 / 533.447,
-# 1125.615 / 515.748, 1173.949 / 534.628). MEASURED: this branch's landings.
+# 1125.615 / 515.748, 1173.949 / 534.628). issue 13 (tgt): the targeting's re-solve spread over the
+# fsw steps, applied 0.84 s after its start state (craters before: 1174.750 / 536.987; default and
+# west_light unchanged to 0.001 kg). MEASURED: this branch's landings.
 MEASURED = {"sil/scenarios/default.toml": (1173.584, 535.106), "sil/scenarios/west_light.toml": (1126.188, 517.048),
-            "sil/scenarios/craters.toml": (1174.750, 536.987)}
+            "sil/scenarios/craters.toml": (1174.657, 536.365)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 

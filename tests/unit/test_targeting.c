@@ -144,6 +144,21 @@ static void test_miss_on_a_rotating_moon(void **s)
     assert_near(cross, 0.0, 1e-3);
 }
 
+/** Calls tgt_update at 50 Hz from the same start (as if the vehicle stood still) until a solve
+ *  is applied; returns the number of calls (0: none within max_calls). */
+static uint32_t update_until_valid(fixture_t *f, const braking_state_t *bs, tgt_state_t *st, uint32_t max_calls)
+{
+    const double t0 = f->s0.t_s;
+    uint32_t calls = 0u;
+    for (uint32_t i = 0u; (i < max_calls) && (calls == 0u); i++) {
+        f->s0.t_s = t0 + (0.02 * (double)i);
+        assert_true(tgt_update(&f->m, &f->site, &f->c.braking, bs, &f->fl, &f->s0, st));
+        calls = (st->valid && (st->t_solve_s == t0)) ? (i + 1u) : 0u;
+    }
+    f->s0.t_s = t0;
+    return calls;
+}
+
 static void test_corrector_signs_and_period(void **s)
 {
     (void)s;
@@ -154,17 +169,139 @@ static void test_corrector_signs_and_period(void **s)
     tgt_reset(&st);
     f.site.lat_deg = 12.672 + 0.05;  /* 1.5 km beyond the nominal */
     f.site.lon_deg = 0.03;           /* ~0.9 km east: +y, opposite r x v */
-    assert_true(tgt_update(&f.m, &f.site, &f.c.braking, &bs, &f.fl, &f.s0, &st));
+    assert_true(update_until_valid(&f, &bs, &st, 100u) > 0u);
     assert_true(st.valid);
     assert_true(st.miss_down_m > 1000.0);
     assert_true(st.miss_cross_m < -500.0);
     assert_true(st.lat_acc_mci_mps2.y > 0.0);   /* toward the site */
     assert_true(fabs(st.hump_m) > 1.0);
     const tgt_state_t before = st;
-    f.s0.t_s = 1.0;                              /* inside the period: no re-solve */
+    f.s0.t_s = 1.9;                              /* inside the period: no re-solve starts */
     assert_true(tgt_update(&f.m, &f.site, &f.c.braking, &bs, &f.fl, &f.s0, &st));
+    assert_int_equal(st.job.stage, 0u);
     assert_near(st.t_solve_s, before.t_solve_s, 0.0);
     assert_near(st.hump_m, before.hump_m, 0.0);
+    f.s0.t_s = 2.0;                              /* due: the next one starts from this state */
+    assert_true(tgt_update(&f.m, &f.site, &f.c.braking, &bs, &f.fl, &f.s0, &st));
+    assert_int_equal(st.job.stage, 1u);
+    assert_near(st.job.s0.t_s, 2.0, 0.0);
+    assert_near(st.t_solve_s, before.t_solve_s, 0.0); /* the old solution flies meanwhile */
+}
+
+/** The prediction spread over calls of any size equals the one-shot one exactly. */
+static void test_spread_prediction_equals_one_shot(void **s)
+{
+    (void)s;
+    const fixture_t f = fixture();
+    braking_state_t bs;
+    braking_reset(&bs);
+    tgt_gate_t one;
+    assert_true(tgt_predict_gate(&f.m, &f.c.braking, &bs, &f.s0, 300.0, &one) && one.reached);
+    const uint32_t chunks[] = {1u, 7u, TGT_PRED_STEPS_PER_CALL, 1000u};
+    for (uint32_t c = 0u; c < 4u; c++) {
+        tgt_pred_t p;
+        tgt_gate_t g;
+        tgt_pred_begin(&p, &bs, &f.s0, 300.0);
+        uint32_t calls = 0u;
+        while (!tgt_pred_advance(&p, &f.m, &f.c.braking, chunks[c])) {
+            assert_false(tgt_pred_result(&p, &f.m, &g)); /* not done: no result */
+            calls++;
+            assert_true(calls <= TGT_PRED_STEPS_MAX);
+        }
+        assert_true(tgt_pred_result(&p, &f.m, &g));
+        assert_true(g.reached);
+        assert_true(g.t_s == one.t_s);
+        assert_true(g.mass_kg == one.mass_kg);
+        assert_true(g.alt_m == one.alt_m);
+        assert_true(vec3_norm(vec3_sub(g.r_mci_m, one.r_mci_m)) == 0.0);
+        assert_true(vec3_norm(vec3_sub(g.v_mci_mps, one.v_mci_mps)) == 0.0);
+        assert_true(vec3_norm(vec3_sub(g.v_ground_mci_mps, one.v_ground_mci_mps)) == 0.0);
+        assert_false(tgt_pred_advance(&p, &f.m, &f.c.braking, 0u) != true); /* done stays done */
+        assert_int_equal(p.steps, (uint32_t)(one.t_s - f.s0.t_s) + 1u);   /* the gate test counts */
+    }
+}
+
+/** The solve spread over fsw steps from its captured start equals the one-shot solve exactly, even
+ *  when the state given later differs (the start is captured), and is applied within the period
+ *  (the longest: the first solve, the whole burn predicted twice). */
+static void test_spread_solve_equals_one_shot_within_the_period(void **s)
+{
+    (void)s;
+    fixture_t f = fixture();
+    f.site.lat_deg = 12.672 + 0.05;
+    f.site.lon_deg = 0.03;
+    braking_state_t bs;
+    braking_reset(&bs);
+    tgt_state_t one;
+    tgt_reset(&one);
+    assert_true(tgt_step(&f.m, &f.site, &f.c.braking, &bs, &f.fl, &f.s0, 2u * TGT_PRED_STEPS_MAX, &one));
+    assert_true(one.valid);
+    tgt_state_t st;
+    tgt_reset(&st);
+    const uint32_t period_calls = (uint32_t)(TGT_PERIOD_S / f.c.dt_s);
+    uint32_t calls = 0u;
+    tgt_start_t later = f.s0;
+    for (uint32_t i = 0u; (i < period_calls) && !st.valid; i++) {
+        later.t_s = f.s0.t_s + (f.c.dt_s * (double)i);
+        later.r_mci_m.x = f.s0.r_mci_m.x + (10.0 * (double)i); /* moved: ignored by the running job */
+        assert_true(tgt_update(&f.m, &f.site, &f.c.braking, &bs, &f.fl, (i == 0u) ? &f.s0 : &later, &st));
+        calls = i + 1u;
+    }
+    assert_true(st.valid);
+    /* both predictions of ~417 iterations, 20 per call: 42 calls = 0.84 s after the state */
+    assert_true(calls < (period_calls / 2u));
+    assert_int_equal(calls, (2u * 417u + TGT_PRED_STEPS_PER_CALL - 1u) / TGT_PRED_STEPS_PER_CALL);
+    assert_near(st.latency_s, f.c.dt_s * (double)(calls - 1u), 1e-9);
+    assert_true(st.hump_m == one.hump_m);
+    assert_true(st.miss_down_m == one.miss_down_m);
+    assert_true(st.miss_cross_m == one.miss_cross_m);
+    assert_true(st.tgo_s == one.tgo_s);
+    assert_true(st.t_solve_s == one.t_solve_s);
+    assert_true(vec3_norm(vec3_sub(st.lat_acc_mci_mps2, one.lat_acc_mci_mps2)) == 0.0);
+    /* the worst case, two predictions of TGT_PRED_STEPS_MAX, within the period as well */
+    assert_true(((2u * TGT_PRED_STEPS_MAX) / TGT_PRED_STEPS_PER_CALL) < period_calls);
+}
+
+/** The solution fields of two states are the same (the job aside). */
+static void assert_same_solution(const tgt_state_t *a, const tgt_state_t *b)
+{
+    assert_true(a->valid == b->valid);
+    assert_true(a->frozen == b->frozen);
+    assert_true(a->down_frozen == b->down_frozen);
+    assert_true(a->t_solve_s == b->t_solve_s);
+    assert_true(a->hump_m == b->hump_m);
+    assert_true(vec3_norm(vec3_sub(a->lat_acc_mci_mps2, b->lat_acc_mci_mps2)) == 0.0);
+    assert_true(a->tgo_s == b->tgo_s);
+    assert_true(a->miss_down_m == b->miss_down_m);
+    assert_true(a->miss_cross_m == b->miss_cross_m);
+    assert_true(a->latency_s == b->latency_s);
+}
+
+/** A prediction that fails in the middle of a job (the mass used up after 30 predictor steps, in
+ *  the job's second call) drops the job and leaves the solution untouched; the next due step
+ *  starts a new one. */
+static void test_failing_prediction_leaves_the_state(void **s)
+{
+    (void)s;
+    fixture_t f = fixture();
+    braking_state_t bs;
+    braking_reset(&bs);
+    tgt_state_t st;
+    tgt_reset(&st);
+    assert_true(update_until_valid(&f, &bs, &st, 100u) > 0u);
+    const tgt_state_t before = st;
+    f.m.exhaust_vel_mps = f.c.braking.thrust_N / 80.0; /* 80 kg/s: the 2400 kg gone in 30 s */
+    f.s0.t_s = 2.0;
+    assert_true(tgt_update(&f.m, &f.site, &f.c.braking, &bs, &f.fl, &f.s0, &st)); /* 20 steps: running */
+    assert_int_equal(st.job.stage, 1u);
+    f.s0.t_s = 2.02;
+    assert_false(tgt_update(&f.m, &f.site, &f.c.braking, &bs, &f.fl, &f.s0, &st)); /* step 30 fails */
+    assert_int_equal(st.job.stage, 0u);
+    assert_same_solution(&st, &before);
+    f.m.exhaust_vel_mps = f.c.exhaust_vel_mps;
+    f.s0.t_s = 2.04; /* still due: a new job from this state, applied 42 steps later */
+    assert_int_equal(update_until_valid(&f, &bs, &st, 100u), 42u);
+    assert_near(st.t_solve_s, 2.04, 1e-12);
 }
 
 static void test_bad_state_refused(void **s)
@@ -204,6 +341,9 @@ int main(void)
         cmocka_unit_test(test_prediction_on_a_rotating_moon),
         cmocka_unit_test(test_miss_on_a_rotating_moon),
         cmocka_unit_test(test_corrector_signs_and_period),
+        cmocka_unit_test(test_spread_prediction_equals_one_shot),
+        cmocka_unit_test(test_spread_solve_equals_one_shot_within_the_period),
+        cmocka_unit_test(test_failing_prediction_leaves_the_state),
         cmocka_unit_test(test_bad_state_refused),
         cmocka_unit_test(test_fast_adjustment_travel),
     };

@@ -29,6 +29,14 @@
  *     (proportional navigation, N = 3: the energy-optimal intercept), at most TGT_LAT_ACC_FRAC of
  *     the thrust acceleration.
  * Both are held (lateral 0) once the predicted time to the gate is below TGT_FREEZE_S.
+ *
+ * Spread over the steps (flight-like cost): a re-solve is a job (tgt_job_t) that captures its start
+ * (the navigation state, the law's state, A) when it is due and flies its two predictions
+ * (tgt_pred_t: begin / advance / result) TGT_PRED_STEPS_PER_CALL predictor steps per fsw step;
+ * the solution is applied when the second prediction completes: a latency of
+ * ceil(steps of both predictions / TGT_PRED_STEPS_PER_CALL) fsw steps (nominal first solve: 2 x 417
+ * predictor steps = 42 fsw steps = 0.84 s at 50 Hz; at most 2 TGT_PRED_STEPS_MAX / 20 = 60 steps =
+ * 1.2 s, inside the 2 s period). Meanwhile the last solution flies.
  */
 #ifndef FSW_TARGETING_H
 #define FSW_TARGETING_H
@@ -44,7 +52,9 @@
  * is indexed by id, so 120+ cannot be appended before them). */
 #define TGT_PERIOD_S 2.0          /**< [s] re-solve period (Apollo P63: 2 s) */
 #define TGT_PRED_DT_S 1.0         /**< [s] predictor step (the law's fastest loop: 20 s) */
-#define TGT_PRED_STEPS_MAX 1500u  /**< predictor steps at most (1500 s) */
+#define TGT_PRED_STEPS_MAX 600u   /**< predictor steps at most (600 s; the nominal burn: 416 s) */
+#define TGT_PRED_STEPS_PER_CALL 20u /**< predictor steps per fsw step (~1.6 k instructions each): two
+                                     *   predictions of TGT_PRED_STEPS_MAX in 60 fsw steps < the period's 100 */
 #define TGT_FREEZE_S 25.0         /**< [s] crossrange corrector off below this predicted time to the gate */
 #define TGT_DOWN_FREEZE_S 45.0    /**< [s] hump held below this predicted time to the gate (its authority,
                                    *   4 s (1 - s), fades toward the gate; the terminal part flies the rest) */
@@ -89,6 +99,36 @@ typedef struct {
     double mass_kg;    /**< [kg] */
 } tgt_gate_t;
 
+/** An incremental prediction (tgt_predict_gate spread over calls). */
+typedef struct {
+    braking_state_t bs;  /**< the law's state, flown forward */
+    vec3_t r_mci_m;      /**< [m] */
+    vec3_t v_mci_mps;    /**< [m/s] inertial */
+    double mass_kg;      /**< [kg] */
+    double t_s;          /**< [s] */
+    double r0_m;         /**< [m] radius at the start */
+    double alt0_m;       /**< [m] altitude at the start */
+    double hump_m;       /**< [m] the hump A flown */
+    uint32_t steps;      /**< predictor iterations made (the gate test counts as one) */
+    bool ok;             /**< no failure so far */
+    bool reached;        /**< the gate was reached */
+    bool done;           /**< failed, reached, or TGT_PRED_STEPS_MAX made */
+} tgt_pred_t;
+
+/** A re-solve in progress: its captured start and the first prediction's miss. */
+typedef struct {
+    uint32_t stage;      /**< 0 idle, 1 the prediction with A0, 2 the one with A0 + probe */
+    uint32_t calls;      /**< fsw steps (tgt_step calls) the job has run */
+    tgt_start_t s0;      /**< the start state captured when the solve was due */
+    braking_state_t bs0; /**< the law's state captured with it */
+    double a0_m;         /**< [m] A at the start */
+    double probe_m;      /**< [m] secant probe */
+    double d0_m;         /**< [m] downrange miss with A0 */
+    double c0_m;         /**< [m] crossrange miss with A0 */
+    double tgo0_s;       /**< [s] time to the gate with A0 */
+    tgt_pred_t pred;     /**< the prediction being flown */
+} tgt_job_t;
+
 typedef struct {
     bool valid;              /**< a solve has been made */
     bool frozen;             /**< below TGT_FREEZE_S: corrections held */
@@ -99,13 +139,22 @@ typedef struct {
     double tgo_s;            /**< [s] predicted time to the gate at the last solve */
     double miss_down_m;      /**< [m] predicted downrange miss at the last solve (positive: gate short) */
     double miss_cross_m;     /**< [m] predicted crossrange miss (positive: target along r x v) */
+    double latency_s;        /**< [s] last solve: applied this long after the state it started from */
+    tgt_job_t job;           /**< the re-solve in progress (spread over fsw steps) */
 } tgt_state_t;
 
 /** The target's MCI position at time t_s (rotating Moon). */
 vec3_t tgt_site_mci(const tgt_site_t *s, double t_s);
 void tgt_reset(tgt_state_t *st);
-/** Flies the main-braking law (copy of its state bs) with the hump A from s0 to the gate. Returns
- *  false when the law fails (bad input) or a value is not finite. */
+/** Starts a prediction from s0 with the law's state bs (copied) and the hump A. */
+void tgt_pred_begin(tgt_pred_t *p, const braking_state_t *bs, const tgt_start_t *s0, double hump_m);
+/** At most max_steps more predictor iterations (none once done). Returns p->done. */
+bool tgt_pred_advance(tgt_pred_t *p, const tgt_model_t *m, const braking_config_t *bc, uint32_t max_steps);
+/** The gate of a completed prediction. Returns false (out untouched) when it is not done or failed. */
+bool tgt_pred_result(const tgt_pred_t *p, const tgt_model_t *m, tgt_gate_t *out);
+/** Flies the main-braking law (copy of its state bs) with the hump A from s0 to the gate in one call
+ *  (begin, advance to the end, result). Returns false when the law fails (bad input) or a value is
+ *  not finite. */
 bool tgt_predict_gate(const tgt_model_t *m, const braking_config_t *bc, const braking_state_t *bs,
                       const tgt_start_t *s0, double hump_m, tgt_gate_t *out);
 /** Downrange and crossrange miss of a predicted gate (see above), for a fast adjustment that
@@ -115,8 +164,14 @@ bool tgt_predict_gate(const tgt_model_t *m, const braking_config_t *bc, const br
  *  both at the gate time: the fast adjustment's duration drops out. */
 void tgt_miss(const tgt_site_t *site, const tgt_gate_t *g, vec3_t normal_ref, double travel_m, double *down_m,
               double *cross_m);
-/** Re-solve when TGT_PERIOD_S has passed since the last one (or none was made). Returns false
- *  (st untouched) when a prediction fails. */
+/** One fsw step of the targeting with a budget of steps_per_call predictor steps: starts a re-solve
+ *  from s0 and bs when TGT_PERIOD_S has passed since the last one started (or none was made) and
+ *  none is running, advances the running one, applies it when both predictions are complete.
+ *  Returns false when a prediction fails: the job is dropped, the solution (every field but job)
+ *  untouched. steps_per_call >= 2 TGT_PRED_STEPS_MAX solves in one call (the one-shot solve). */
+bool tgt_step(const tgt_model_t *m, const tgt_site_t *site, const braking_config_t *bc, const braking_state_t *bs,
+              const fastadj_limits_t *fl, const tgt_start_t *s0, uint32_t steps_per_call, tgt_state_t *st);
+/** tgt_step with TGT_PRED_STEPS_PER_CALL: the flight call, once per fsw step in main braking. */
 bool tgt_update(const tgt_model_t *m, const tgt_site_t *site, const braking_config_t *bc, const braking_state_t *bs,
                 const fastadj_limits_t *fl, const tgt_start_t *s0, tgt_state_t *st);
 
