@@ -128,7 +128,11 @@ static void enter_phase(fsw_state_t *st, fsw_phase_t next, const nav_derived_t *
 static void leave_hold(fsw_state_t *st)
 {
     st->stage = FSW_STAGE_LAW;
-    if (st->imaging.fine_site_valid) {
+    if (st->phase == PHASE_MAIN_BRAKING) {
+        /* ignition: the law's entry is this step; its targeting starts afresh */
+        braking_reset(&st->braking);
+        tgt_begin_braking(&st->targeting);
+    } else if (st->imaging.fine_site_valid) {
         set_target_frame(st, st->imaging.fine_site_mci_m);
     } else {
         reset_laws(st);
@@ -177,7 +181,11 @@ static void run_table(const fsw_config_t *cfg, fsw_state_t *st, const fsw_input_
     if (next != st->phase) {
         enter_phase(st, next, nav->have ? &nav->d : NULL, in->t_s);
     }
-    const bool hold_done = time_ok && nav->have && ((in->t_s - st->phase_start_s) >= cfg->hover_time_s) && !st->imaging.pending;
+    const bool hover_done = time_ok && nav->have && ((in->t_s - st->phase_start_s) >= cfg->hover_time_s) && !st->imaging.pending;
+    /* main braking's hold stage is the coast before ignition: over when the targeting lights the engine */
+    const bool ignite = time_ok && tgt_ignite(&st->targeting, in->t_s, 0.5 * cfg->dt_s,
+                                              st->phase_start_s + cfg->ignition_window_s);
+    const bool hold_done = (st->phase == PHASE_MAIN_BRAKING) ? ignite : hover_done;
     if ((st->stage == FSW_STAGE_HOLD) && (st->phase != PHASE_SAFE_HOLD) &&
         (phase_hold_over(st->phase, hold_done ? PHASE_COND_HOLD_DONE : 0u) != 0)) {
         leave_hold(st);
@@ -334,7 +342,8 @@ fsw_status_t fsw_init(const fsw_config_t *cfg, fsw_state_t *st)
         (void)memset(st, 0, sizeof *st); /* every field 0, false, NULL: then the non-zero ones */
         st->initialised = (s == FSW_OK);
         st->phase = PHASE_MAIN_BRAKING;
-        st->stage = FSW_STAGE_LAW;
+        /* a coast before ignition when the window is open (the descriptor's hold stage) */
+        st->stage = (cfg->ignition_window_s > 0.0) ? FSW_STAGE_HOLD : FSW_STAGE_LAW;
         st->resume_phase = PHASE_MAIN_BRAKING;
         est_init(&cfg->estimators, cfg->mass0_kg, cfg->thrust_max_N, cfg->dt_s, &st->est);
         st->cmd_dir_mci = vec3_make(0.0, 0.0, 1.0);

@@ -13,7 +13,7 @@ const phase_desc_t *phase_desc(fsw_phase_t p)
     /* The phase table. The gates are the brief's; fine avoidance and slow descent end on arrival
      * (their altitude floors sit a margin below the target as a safety net only). */
     static const phase_desc_t k_phases[PHASE_COUNT] = {
-        [PHASE_MAIN_BRAKING] = {.entry = PHASE_ENTRY_NONE, .hold_law = PHASE_LAW_NONE, .hold_target = PHASE_ALT_NONE, .law = PHASE_LAW_MAIN_BRAKING,
+        [PHASE_MAIN_BRAKING] = {.entry = PHASE_ENTRY_NONE, .hold_law = PHASE_LAW_IGNITION_COAST, .hold_target = PHASE_ALT_NONE, .law = PHASE_LAW_MAIN_BRAKING,
                                 .target = PHASE_ALT_NONE, .end_when = PHASE_COND_ALT_GATE | PHASE_COND_SPEED_GATE,
                                 .gate_alt = PHASE_ALT_BRAKING_END, .floor_alt = PHASE_ALT_NONE,
                                 .timeout = PHASE_TIMEOUT_NONE, .next = PHASE_FAST_ADJUSTMENT,

@@ -115,19 +115,58 @@ static braking_input_t braking_input(const fsw_state_t *st, const nav_derived_t 
 /** Main braking's targeting (targeting.h): re-solved every TGT_PERIOD_S from this step's state.
  *  A failed prediction (a state the law refuses, a mass estimate used up) is not a guidance
  *  failure: the table flies on with the hump held and no lateral correction. */
+/** The targeting's world, target and fast adjustment from the configuration; its start from this
+ *  step's navigation. */
+typedef struct {
+    tgt_model_t m;
+    tgt_site_t site;
+    fastadj_limits_t fl;
+    tgt_start_t s0;
+} tgt_world_t;
+
+static tgt_world_t targeting_world(const fsw_config_t *cfg, const fsw_state_t *st, const nav_derived_t *nav)
+{
+    tgt_world_t w;
+    w.m = (tgt_model_t){cfg->moon_gm_m3ps2, cfg->exhaust_vel_mps, cfg->braking_end_alt_m, cfg->braking.gate_speed_mps,
+                        cfg->moon_rotation_radps};
+    w.site = (tgt_site_t){cfg->target_lat_deg, cfg->target_lon_deg, cfg->moon_radius_m + cfg->site_elevation_m,
+                          cfg->moon_rotation_radps};
+    w.fl = fastadj_limits(&cfg->fast_adjustment, cfg->thrust_min_N, cfg->thrust_max_N, cfg->slew_rate_dps,
+                          cfg->fast_end_alt_m);
+    w.s0 = (tgt_start_t){st->t_last_s, nav->r_mci_m, nav->v_inertial_mci_mps,
+                         est_track_alt(&st->est, nav->geometric_alt_m, nav->alt_m), est_law_mass(&st->est)};
+    return w;
+}
+
 static void run_targeting(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav)
 {
-    const tgt_model_t m = {cfg->moon_gm_m3ps2, cfg->exhaust_vel_mps, cfg->braking_end_alt_m,
-                           cfg->braking.gate_speed_mps, cfg->moon_rotation_radps};
-    const tgt_site_t site = {cfg->target_lat_deg, cfg->target_lon_deg, cfg->moon_radius_m + cfg->site_elevation_m,
-                             cfg->moon_rotation_radps};
-    const fastadj_limits_t fl = fastadj_limits(&cfg->fast_adjustment, cfg->thrust_min_N, cfg->thrust_max_N,
-                                               cfg->slew_rate_dps, cfg->fast_end_alt_m);
-    const tgt_start_t s0 = {st->t_last_s, nav->r_mci_m, nav->v_inertial_mci_mps,
-                            est_track_alt(&st->est, nav->geometric_alt_m, nav->alt_m), est_law_mass(&st->est)};
-    if (!tgt_update(&m, &site, &cfg->braking, &st->braking, &fl, &s0, &st->targeting)) {
+    const tgt_world_t w = targeting_world(cfg, st, nav);
+    if (!tgt_update(&w.m, &w.site, &cfg->braking, &st->braking, &w.fl, &w.s0, &st->targeting)) {
         st->targeting.lat_acc_mci_mps2 = vec3_make(0.0, 0.0, 0.0);
     }
+}
+
+static void engine_off(vec3_t dir_mci, fsw_command_t *cmd);
+
+/** Main braking's hold stage, the coast before ignition: engine off, the axis at the direction the
+ *  braking law would command at entry now (no slew at ignition), while the targeting chooses the
+ *  ignition time (fsw.c lights the engine, tgt_ignite). A failed ignition solve keeps the last
+ *  time (or the window's end). */
+static void run_coast(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav, fsw_command_t *cmd)
+{
+    const tgt_world_t w = targeting_world(cfg, st, nav);
+    braking_state_t entry;
+    braking_reset(&entry);
+    braking_input_t bi = braking_input(st, nav);
+    bi.hump_m = 0.0;
+    bi.lat_acc_mci_mps2 = vec3_make(0.0, 0.0, 0.0);
+    braking_output_t bo;
+    const bool dir_ok = braking_step(&cfg->braking, &entry, &bi, &bo);
+    const double window_s = cfg->ignition_window_s;
+    (void)tgt_ignition_step(&w.m, &w.site, &cfg->braking, &w.fl, &w.s0, st->phase_start_s + (0.5 * window_s),
+                            st->phase_start_s + window_s, TGT_PRED_STEPS_PER_CALL, &st->targeting);
+    engine_off(dir_ok ? bo.dir_mci : nav->up_mci, cmd);
+    st->pitch_deg = dir_ok ? bo.pitch_deg : st->pitch_deg;
 }
 
 static bool run_braking(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *nav, fsw_command_t *cmd)
@@ -337,6 +376,9 @@ bool fsw_run_law(const fsw_config_t *cfg, fsw_state_t *st, const nav_derived_t *
         flown = FSW_LAW_ENGINE_OFF;
     } else if (nav == NULL) {
         ok = true; /* no navigation: the last command is held */
+    } else if (law == PHASE_LAW_IGNITION_COAST) {
+        run_coast(cfg, st, nav, cmd);
+        flown = FSW_LAW_COAST;
     } else if (law == PHASE_LAW_MAIN_BRAKING) {
         ok = run_braking(cfg, st, nav, cmd);
         flown = FSW_LAW_TABLE;

@@ -26,6 +26,22 @@ void tgt_reset(tgt_state_t *st)
     st->miss_cross_m = 0.0;
     st->latency_s = 0.0;
     st->job = (tgt_job_t){0};
+    st->ign_valid = false;
+    st->ign_solves = 0u;
+    st->ign_t_s = 0.0;
+    st->ign_step_s = 0.0;
+    st->ign_miss_down_m = 0.0;
+}
+
+void tgt_begin_braking(tgt_state_t *st)
+{
+    st->valid = false;
+    st->frozen = false;
+    st->down_frozen = false;
+    st->t_solve_s = 0.0;
+    st->hump_m = 0.0;
+    st->lat_acc_mci_mps2 = vec3_make(0.0, 0.0, 0.0);
+    st->job.stage = 0u;
 }
 
 /** The law's input at a predicted state (altitude: the start's, moved by the change of radius). */
@@ -64,8 +80,9 @@ static vec3_t gravity_at(const tgt_model_t *m, vec3_t r)
     return vec3_scale(r, -m->gm_m3ps2 / (rn * rn * rn));
 }
 
-void tgt_pred_begin(tgt_pred_t *p, const braking_state_t *bs, const tgt_start_t *s0, double hump_m)
+void tgt_pred_begin(tgt_pred_t *p, const braking_state_t *bs, const tgt_start_t *s0, double hump_m, double coast_s)
 {
+    p->coast_s = fmax(coast_s, 0.0);
     p->bs = *bs;
     p->r_mci_m = s0->r_mci_m;
     p->v_mci_mps = s0->v_mci_mps;
@@ -87,8 +104,23 @@ static double pred_alt(const tgt_pred_t *p, vec3_t r)
     return p->alt0_m + (vec3_norm(r) - p->r0_m);
 }
 
-/** One predictor iteration: the gate test, the law, and (gate not reached) one step of the point mass. */
-static void pred_iterate(tgt_pred_t *p, const tgt_model_t *m, const braking_config_t *bc)
+/** One coast step (engine off, gravity at the midpoint), the last one shortened to end the coast. */
+static void pred_coast(tgt_pred_t *p, const tgt_model_t *m)
+{
+    const double dt = fmin(TGT_PRED_DT_S, p->coast_s);
+    const vec3_t r = p->r_mci_m;
+    const vec3_t v = p->v_mci_mps;
+    const vec3_t r_mid = vec3_add(r, vec3_add(vec3_scale(v, 0.5 * dt), vec3_scale(gravity_at(m, r), 0.125 * dt * dt)));
+    const vec3_t a_mid = gravity_at(m, r_mid);
+    p->r_mci_m = vec3_add(r, vec3_add(vec3_scale(v, dt), vec3_scale(a_mid, 0.5 * dt * dt)));
+    p->v_mci_mps = vec3_add(v, vec3_scale(a_mid, dt));
+    p->t_s += dt;
+    p->coast_s = ((p->coast_s - dt) > 1e-9) ? (p->coast_s - dt) : 0.0;
+    p->ok = vec3_is_finite(p->r_mci_m) && vec3_is_finite(p->v_mci_mps);
+}
+
+/** One powered step: the gate test, the law, and (gate not reached) one step of the point mass. */
+static void pred_burn(tgt_pred_t *p, const tgt_model_t *m, const braking_config_t *bc)
 {
     const vec3_t r = p->r_mci_m;
     const vec3_t v = p->v_mci_mps;
@@ -111,6 +143,16 @@ static void pred_iterate(tgt_pred_t *p, const tgt_model_t *m, const braking_conf
         p->mass_kg = mass - ((bo.thrust_N / m->exhaust_vel_mps) * dt);
         p->t_s += dt;
         p->ok = vec3_is_finite(p->r_mci_m) && vec3_is_finite(p->v_mci_mps) && (p->mass_kg > 0.0);
+    }
+}
+
+/** One predictor iteration: a coast step, or a powered one. */
+static void pred_iterate(tgt_pred_t *p, const tgt_model_t *m, const braking_config_t *bc)
+{
+    if (p->coast_s > 0.0) {
+        pred_coast(p, m);
+    } else {
+        pred_burn(p, m, bc);
     }
     p->steps++;
     p->done = !p->ok || p->reached || (p->steps >= TGT_PRED_STEPS_MAX);
@@ -144,7 +186,7 @@ bool tgt_predict_gate(const tgt_model_t *m, const braking_config_t *bc, const br
                       const tgt_start_t *s0, double hump_m, tgt_gate_t *out)
 {
     tgt_pred_t p;
-    tgt_pred_begin(&p, bs, s0, hump_m);
+    tgt_pred_begin(&p, bs, s0, hump_m, 0.0);
     (void)tgt_pred_advance(&p, m, bc, TGT_PRED_STEPS_MAX); /* done: at most TGT_PRED_STEPS_MAX iterations */
     return tgt_pred_result(&p, m, out);
 }
@@ -246,7 +288,8 @@ static void job_begin(const braking_state_t *bs, const tgt_start_t *s0, double a
     j->d0_m = 0.0;
     j->c0_m = 0.0;
     j->tgo0_s = 0.0;
-    tgt_pred_begin(&j->pred, bs, s0, a0_m);
+    j->t_ig_s = 0.0;
+    tgt_pred_begin(&j->pred, bs, s0, a0_m, 0.0);
 }
 
 bool tgt_step(const tgt_model_t *m, const tgt_site_t *site, const braking_config_t *bc, const braking_state_t *bs,
@@ -267,7 +310,7 @@ bool tgt_step(const tgt_model_t *m, const tgt_site_t *site, const braking_config
         budget -= (j->pred.steps - before);
         if (done && (j->stage == 1u)) {
             ok = miss_of(m, site, fl, &j->pred, &j->s0, &j->d0_m, &j->c0_m, &j->tgo0_s);
-            tgt_pred_begin(&j->pred, &j->bs0, &j->s0, j->a0_m + j->probe_m);
+            tgt_pred_begin(&j->pred, &j->bs0, &j->s0, j->a0_m + j->probe_m, 0.0);
             j->stage = 2u;
         } else if (done) {
             double d1;
@@ -290,4 +333,63 @@ bool tgt_update(const tgt_model_t *m, const tgt_site_t *site, const braking_conf
                 const fastadj_limits_t *fl, const tgt_start_t *s0, tgt_state_t *st)
 {
     return tgt_step(m, site, bc, bs, fl, s0, TGT_PRED_STEPS_PER_CALL, st);
+}
+
+/** The ground-track speed at a start: how fast a later ignition moves the descent down the track
+ *  (the horizontal velocity over the ground, scaled to the site's radius). */
+static double track_speed(const tgt_model_t *m, const tgt_site_t *site, const tgt_start_t *s0)
+{
+    vec3_t up = vec3_make(0.0, 0.0, 1.0);
+    const double rn = vec3_norm(s0->r_mci_m);
+    const bool ok = vec3_unit(s0->r_mci_m, 1.0, &up);
+    const double vh = vec3_norm(vec3_reject(ground_velocity(m, s0->r_mci_m, s0->v_mci_mps), up));
+    return ok ? (vh * (site->radius_m / rn)) : 0.0;
+}
+
+/** The end of an ignition prediction: the Newton step on the ignition time. */
+static bool ignition_solved(const tgt_model_t *m, const tgt_site_t *site, const fastadj_limits_t *fl,
+                            const tgt_job_t *j, double t_now_s, double t_latest_s, tgt_state_t *st)
+{
+    double d;
+    double c;
+    double tgo;
+    const double v_track = track_speed(m, site, &j->s0);
+    bool ok = miss_of(m, site, fl, &j->pred, &j->s0, &d, &c, &tgo) && (v_track > 1.0);
+    if (ok) {
+        const double step_s = fmin(fmax(d / v_track, -TGT_IGN_STEP_MAX_S), TGT_IGN_STEP_MAX_S);
+        st->ign_t_s = fmin(fmax(j->t_ig_s + step_s, t_now_s), t_latest_s);
+        st->ign_step_s = step_s;
+        st->ign_miss_down_m = d;
+        st->ign_valid = true;
+        st->ign_solves = (st->ign_solves < 1000000u) ? (st->ign_solves + 1u) : st->ign_solves;
+    }
+    return ok;
+}
+
+bool tgt_ignition_step(const tgt_model_t *m, const tgt_site_t *site, const braking_config_t *bc,
+                       const fastadj_limits_t *fl, const tgt_start_t *s0, double t_first_s, double t_latest_s,
+                       uint32_t steps_per_call, tgt_state_t *st)
+{
+    bool ok = true;
+    tgt_job_t *j = &st->job;
+    if (j->stage != 3u) {
+        braking_state_t entry;
+        braking_reset(&entry);
+        job_begin(&entry, s0, 0.0, j);
+        j->stage = 3u;
+        j->t_ig_s = st->ign_valid ? st->ign_t_s : t_first_s;
+        tgt_pred_begin(&j->pred, &entry, s0, 0.0, j->t_ig_s - s0->t_s);
+    }
+    j->calls++;
+    if (tgt_pred_advance(&j->pred, m, bc, steps_per_call)) {
+        ok = ignition_solved(m, site, fl, j, s0->t_s, t_latest_s, st);
+        j->stage = 0u;
+    }
+    return ok;
+}
+
+bool tgt_ignite(const tgt_state_t *st, double t_s, double half_step_s, double t_latest_s)
+{
+    const bool planned = st->ign_valid && (st->ign_solves >= TGT_IGN_SOLVES_MIN) && (t_s >= (st->ign_t_s - half_step_s));
+    return planned || (t_s >= (t_latest_s - half_step_s));
 }

@@ -40,6 +40,8 @@ std::vector<FswParam> mission_params(const sil::Scenario& sc, const std::vector<
       {param_id("target.lat_deg"), sc.site.lat_deg},
       {param_id("target.lon_deg"), sc.site.lon_deg},
       {param_id("moon_rotation_radps"), sc.moon.rotation_rate_radps},  // plant and fsw fly one Moon
+      // The coast before ignition (issue 13): the fsw may light the engine up to twice the lead.
+      {param_id("ignition_window_s"), 2.0 * sc.orbit.coast_s},
   };
   for (const std::string& o : overrides) {
     const size_t eq = o.find('=');
@@ -406,6 +408,7 @@ std::string fly(const sil::Scenario& sc, sil::Plant& plant, sil::LandingMonitor&
     }
     mon.observe(out.phase, plant.state(), plant.terrain());
     mon.note_law(out.law >= 0 ? fsw_law_name(static_cast<fsw_law_t>(out.law)) : "", out.cmd.engine_on, out.cmd.thrust_N);
+    mon.note_engine(in.t_s, out.cmd.engine_on);
     nav_acc.observe(in.t_s, out.phase, out.nav, plant);
     printer.step(in.t_s, out.phase, plant);
     if (k % kTrajectoryEvery == 0) traj.row(in.t_s, out.phase, plant, out.pitch_deg, out.tgo_s, out.faults);

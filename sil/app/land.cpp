@@ -139,6 +139,9 @@ int check_config(const std::string& path) {
   const std::vector<harness::FswParam> params = harness::mission_params(sc, {});
   int bad = 0;
   for (const auto& p : params) {
+    // The coast before ignition is how the run starts (orbit.coast_s), not a mission number: the
+    // library's default 0 is a start at perilune (the engine lit at once), as its unit tests fly.
+    if (std::strcmp(fsw_param_info(p.id)->name, "ignition_window_s") == 0) continue;
     double v = 0;
     (void)fsw_param_get(&d, p.id, &v);
     const double want = p.value;

@@ -48,12 +48,15 @@ LandingMonitor::LandingMonitor(const Scenario& sc, std::vector<std::string> phas
                                   "' that a gate judges");
   }
   const PlantState x0 = dispersed_initial_state(sc);  // the truth (= initial_state without dispersions)
+  Scenario at_perilune = sc;  // the run starts orbit.coast_s before the perilune (issue 13)
+  at_perilune.orbit.coast_s = 0.0;
+  const PlantState xp = dispersed_initial_state(at_perilune);
   double lat = 0, lon = 0;
-  latlon_from_vector(x0.r_mci_m, &lat, &lon);
+  latlon_from_vector(xp.r_mci_m, &lat, &lon);
   perilune_.lat_deg = lat * kDegPerRad;
   perilune_.lon_deg = lon * kDegPerRad;
-  perilune_.altitude_m = x0.r_mci_m.norm() - sc.moon.radius_m;
-  perilune_.speed_mps = x0.v_mci_mps.norm();
+  perilune_.altitude_m = xp.r_mci_m.norm() - sc.moon.radius_m;
+  perilune_.speed_mps = xp.v_mci_mps.norm();
   mass0_kg_ = x0.mass_kg;
   const SiteFrame frame(sc);
   datum_radius_m_ = frame.datum_radius_m;
@@ -303,6 +306,9 @@ std::string LandingMonitor::to_json() const {
   o << "  \"aim_point\": " << ground_point_json(aim_, have_aim_)
     << ",\n";
   o << "  \"coarse_image_center\": " << ground_point_json(coarse_centre_, have_coarse_centre_) << ",\n";
+  // The engine lit (issue 13): the coast before it is part of main braking's phase time.
+  o << "  \"ignition\": {\"t_s\": " << (have_ignition_ ? num(ignition_t_s_) : "null")
+    << ", \"coast_s\": " << num(sc_.orbit.coast_s) << "},\n";
   o << "  \"phases\": [\n";
   for (size_t i = 0; i < phases_.size(); ++i) {
     const auto& r = phases_[i];

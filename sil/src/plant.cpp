@@ -252,6 +252,14 @@ PlantState initial_state(const Scenario& sc) {
   x.t_s = 0.0;
   x.r_mci_m = rp_m * (std::cos(cross_rad) * up + std::sin(cross_rad) * north.cross(up));
   x.v_mci_mps = vp_mps * north;
+  if (sc.orbit.coast_s > 0.0) {  // the start orbit.coast_s before the perilune: its orbit flown back (RK4, <= 0.02 s)
+    const int n = static_cast<int>(std::ceil(sc.orbit.coast_s / 0.02));
+    const Forcing f{sc.moon.gm_m3ps2, 0.0, sc.vehicle.exhaust_vel_mps, -north};
+    Dyn d{x.r_mci_m, x.v_mci_mps, sc.vehicle.mass_kg};
+    for (int i = 0; i < n; ++i) d = rk4(d, f, -sc.orbit.coast_s / n);
+    x.r_mci_m = d.r;
+    x.v_mci_mps = d.v;
+  }
   x.mass_kg = sc.vehicle.mass_kg;
   x.axis_mci = -north;
   x.engine_on = false;

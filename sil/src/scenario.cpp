@@ -69,6 +69,7 @@ std::map<std::string, Field> field_table(Scenario& sc) {
       {"orbit.downrange_deg", num(&sc.orbit.downrange_deg)},
       {"orbit.along_track_offset_deg", num(&sc.orbit.along_track_offset_deg)},
       {"orbit.cross_track_offset_m", num(&sc.orbit.cross_track_offset_m)},
+      {"orbit.coast_s", num(&sc.orbit.coast_s)},
       {"vehicle.mass_kg", num(&sc.vehicle.mass_kg)},
       {"vehicle.exhaust_vel_mps", num(&sc.vehicle.exhaust_vel_mps)},
       {"vehicle.thrust_min_N", num(&sc.vehicle.thrust_min_N)},
@@ -248,6 +249,7 @@ void check_orbit(const Scenario& sc, std::vector<RangeError>& e) {
           "in [-5, 5] deg");
   require(e, std::fabs(o.cross_track_offset_m) <= 50000.0, "orbit.cross_track_offset_m", o.cross_track_offset_m,
           "in [-50000, 50000] m");
+  require(e, o.coast_s >= 0.0 && o.coast_s <= 60.0, "orbit.coast_s", o.coast_s, "in [0, 60] s");
 }
 
 void check_vehicle(const Scenario& sc, std::vector<RangeError>& e) {

@@ -52,9 +52,11 @@ BRIEF_GATES = {
 # state and gives the law the ground-relative velocity (before: 1172.857 / 533.447,
 # 1125.615 / 515.748, 1173.949 / 534.628). issue 13 (tgt): the targeting's re-solve spread over the
 # fsw steps, applied 0.84 s after its start state (craters before: 1174.750 / 536.987; default and
-# west_light unchanged to 0.001 kg). MEASURED: this branch's landings.
-MEASURED = {"sil/scenarios/default.toml": (1173.584, 535.106), "sil/scenarios/west_light.toml": (1126.188, 517.048),
-            "sil/scenarios/craters.toml": (1174.657, 536.365)}
+# west_light unchanged to 0.001 kg). issue 13 (tgt, ignition): the run starts orbit.coast_s = 20 s before
+# the perilune, engine off, and the predictor lights the engine (durations + ~20 s; before:
+# 1173.584 / 535.106, 1126.188 / 517.048, 1174.657 / 536.365). MEASURED: this branch's landings.
+MEASURED = {"sil/scenarios/default.toml": (1173.987, 555.485), "sil/scenarios/west_light.toml": (1123.441, 547.406),
+            "sil/scenarios/craters.toml": (1174.997, 556.839)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 
@@ -116,8 +118,13 @@ def test_gate_values_directly(landing):
     assert abs(ph["slow_descent"]["end_altitude_m"] - 4.0) < 0.5
     td = report["touchdown"]
     assert td["vertical_speed_mps"] < 4.0 and td["horizontal_speed_mps"] < 0.5 and td["tilt_deg"] < 2.0
-    # Free fall from rest at 4 m under lunar gravity: about 2.2 s and 3.6 m/s (brief).
-    assert ph["free_fall"]["t_end_s"] - ph["free_fall"]["t_start_s"] == pytest.approx(2.2, abs=0.1)
+    # Free fall from rest at 4 m under lunar gravity: about 2.2 s and 3.6 m/s (brief); from the cut-off
+    # as flown (its altitude and rate), h = v t + g t^2 / 2, to 0.1 s.
+    sd = ph["slow_descent"]
+    v0, h0 = -sd["end_vertical_speed_mps"], sd["end_altitude_m"]
+    t_fall = (-v0 + math.sqrt(v0 * v0 + 2.0 * 1.62 * h0)) / 1.62
+    assert ph["free_fall"]["t_end_s"] - ph["free_fall"]["t_start_s"] == pytest.approx(t_fall, abs=0.1)
+    assert ph["free_fall"]["t_end_s"] - ph["free_fall"]["t_start_s"] == pytest.approx(2.2, abs=0.15)
     assert td["vertical_speed_mps"] == pytest.approx(3.6, abs=0.1)
     # 2 m (slow_law.arrive_hpos_m's design); over craters 2.5 m: the filter drags its horizontal
     # position over the relief in fine avoidance (the terrain about the datum modelled as white noise,

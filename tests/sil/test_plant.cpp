@@ -686,8 +686,20 @@ void test_west_light_toml(void** /*state*/) {
   NEAR(p.state().mass_kg, 2300.0, 0.0);
   double lat = 0, lon = 0;
   sil::latlon_from_vector(p.state().r_mci_m, &lat, &lon);
+  // the run starts orbit.coast_s = 20 s before the perilune (issue 13): ~20 x 1692 m/s back along the meridian
+  assert_true(s.orbit.coast_s == 20.0);
+  NEAR(lat / kDeg, 30.0 - 12.672 - (20.0 * 1692.5 / (s.moon.radius_m + 15000.0)) / kDeg, 2e-3);
+  NEAR(lon / kDeg, -40.0, 1e-9);
+  Scenario at_perilune = s;
+  at_perilune.orbit.coast_s = 0.0;
+  const Plant q(at_perilune);
+  sil::latlon_from_vector(q.state().r_mci_m, &lat, &lon);
   NEAR(lat / kDeg, 30.0 - 12.672, 1e-9);
   NEAR(lon / kDeg, -40.0, 1e-9);
+  // flown forward over the coast (engine off), the start reaches the perilune
+  Plant fwd(s);
+  for (int i = 0; i < 1000; ++i) fwd.step(sil::EngineCommand{}, 0.02);
+  NEAR((fwd.state().r_mci_m - q.state().r_mci_m).norm(), 0.0, 1e-3);
 }
 
 void test_scenario_syntax(void** /*state*/) {

@@ -3,9 +3,9 @@ displaced (orbit.along_track_offset_deg, orbit.cross_track_offset_m), the vehicl
 exhaust velocity changed, each flown in-process (tools/land_runner.py) without editing anything else.
 Every gate is met in every case; the aim point (the ground below the truth at the end of fast
 adjustment, the coarse image centre) is within 20 m of the target in the guidance's own frame, so within
-20 m + the navigation's horizontal error there in truth. The downrange cases beyond the correctors'
-authority at full thrust are expected failures, named with the miss they leave (docs/architecture.md,
-"Targeting")."""
+20 m + the navigation's horizontal error there in truth. The downrange cases (DOWNRANGE: several km at
+the start, beyond the hump's ~2 km at full thrust) reach it through the ignition time the predictor
+chooses during the coast before ignition (orbit.coast_s, docs/architecture.md "Targeting")."""
 import pathlib
 import re
 
@@ -24,9 +24,10 @@ REACHED = {
     "exhaust_vel_+0.5%": {"exhaust_vel_mps": 2940.0 * 1.005},
     "exhaust_vel_-0.5%": {"exhaust_vel_mps": 2940.0 * 0.995},
 }
-# Downrange errors of 1.5..8 km at the start: the hump corrector's authority at full thrust is ~2 km
-# (measured on this branch: aim point 0.7..7 km from the target); every gate is still met.
-BEYOND = {
+# Downrange errors of 1.5..8 km at the start: before the ignition solve (the engine lit at perilune)
+# the aim point was 0.7..7 km from the target; measured with it: 11..15 m, the engine lit 14.9 s
+# (mass +50 kg) .. 24.9 s (mass -50 kg) after the start, nominal 19.9 s.
+DOWNRANGE = {
     "along_track_+0.1deg": {"along_track_offset_deg": 0.1},
     "along_track_-0.1deg": {"along_track_offset_deg": -0.1},
     "mass_+50kg": {"mass_kg": 2450.0},
@@ -34,6 +35,7 @@ BEYOND = {
     "thrust_+1%": {"thrust_max_N": 7575.0, "thrust_min_N": 1515.0},
     "thrust_-1%": {"thrust_max_N": 7425.0, "thrust_min_N": 1485.0},
 }
+REACHED.update(DOWNRANGE)
 
 
 def variant(path: pathlib.Path, subs: dict) -> pathlib.Path:
@@ -73,18 +75,16 @@ def test_flies_to_the_target(land_bin, tmp_path, case):
     assert ok, f"{case}: aim point {aim:.1f} m from the target (navigation error {nav:.1f} m)"
 
 
-@pytest.mark.parametrize("case", list(BEYOND))
-def test_every_gate_beyond_the_authority(land_bin, tmp_path, case):
-    proc, report = fly(land_bin, tmp_path, BEYOND[case])
-    check_gates(proc, report)
-
-
-@pytest.mark.xfail(strict=True, reason="downrange error beyond the hump corrector's authority at full thrust")
-@pytest.mark.parametrize("case", list(BEYOND))
-def test_downrange_beyond_the_authority_reaches_the_target(land_bin, tmp_path, case):
-    _, report = fly(land_bin, tmp_path, BEYOND[case])
-    aim, nav, ok = aim_within(report)
-    assert ok, f"{case}: aim point {aim:.1f} m from the target (navigation error {nav:.1f} m)"
+def test_the_engine_is_lit_when_the_descent_ends_over_the_target(land_bin, tmp_path):
+    """A heavier vehicle brakes over a longer range: the predictor lights its engine earlier."""
+    times = {}
+    for case, subs in (("nominal", {}), ("heavy", {"mass_kg": 2450.0}), ("light", {"mass_kg": 2350.0})):
+        (tmp_path / case).mkdir()
+        _, report = fly(land_bin, tmp_path / case, subs)
+        times[case] = report["ignition"]["t_s"]
+    assert 17.0 < times["nominal"] < 23.0  # orbit.coast_s = 20 s: lit near the perilune
+    assert times["heavy"] < times["nominal"] - 3.0
+    assert times["light"] > times["nominal"] + 3.0
 
 
 def test_orbit_offsets_move_the_perilune(land_bin, tmp_path):

@@ -65,8 +65,13 @@ static void test_hold_stage(void **s)
     assert_int_equal(phase_next(PHASE_FINE_AVOIDANCE, PHASE_COND_CONTACT, 1, NO_RESUME), PHASE_TOUCHDOWN);
     assert_int_equal(phase_hold_over(PHASE_FINE_AVOIDANCE, PHASE_COND_HOLD_DONE), 1);
     assert_int_equal(phase_hold_over(PHASE_FINE_AVOIDANCE, PHASE_COND_ARRIVED), 0);
-    /* only fine avoidance has a hold stage */
-    const fsw_phase_t others[] = {PHASE_MAIN_BRAKING, PHASE_FAST_ADJUSTMENT, PHASE_COARSE_AVOIDANCE,
+    /* main braking's hold stage is the coast before ignition: the gates wait for it (issue 13) */
+    assert_int_equal(phase_next(PHASE_MAIN_BRAKING, PHASE_COND_ALT_GATE | PHASE_COND_SPEED_GATE, 1, NO_RESUME),
+                     PHASE_MAIN_BRAKING);
+    assert_int_equal(phase_hold_over(PHASE_MAIN_BRAKING, PHASE_COND_HOLD_DONE), 1);
+    assert_int_equal(phase_desc(PHASE_MAIN_BRAKING)->hold_law, PHASE_LAW_IGNITION_COAST);
+    /* only fine avoidance and main braking have a hold stage */
+    const fsw_phase_t others[] = {PHASE_FAST_ADJUSTMENT, PHASE_COARSE_AVOIDANCE,
                                   PHASE_SLOW_DESCENT, PHASE_FREE_FALL, PHASE_TOUCHDOWN, PHASE_SAFE_HOLD};
     for (size_t i = 0; i < sizeof others / sizeof others[0]; i++) {
         assert_int_equal(phase_hold_over(others[i], ALL_BITS), 0);

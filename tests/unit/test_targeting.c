@@ -201,7 +201,7 @@ static void test_spread_prediction_equals_one_shot(void **s)
     for (uint32_t c = 0u; c < 4u; c++) {
         tgt_pred_t p;
         tgt_gate_t g;
-        tgt_pred_begin(&p, &bs, &f.s0, 300.0);
+        tgt_pred_begin(&p, &bs, &f.s0, 300.0, 0.0);
         uint32_t calls = 0u;
         while (!tgt_pred_advance(&p, &f.m, &f.c.braking, chunks[c])) {
             assert_false(tgt_pred_result(&p, &f.m, &g)); /* not done: no result */
@@ -304,6 +304,64 @@ static void test_failing_prediction_leaves_the_state(void **s)
     assert_near(st.t_solve_s, 2.04, 1e-12);
 }
 
+/** Ignition solves at 50 Hz from the same start (the engine off: the start does not move the
+ *  solution, only the coast shrinks) until n solves are made; returns the calls. */
+static uint32_t ignition_solves(fixture_t *f, tgt_state_t *st, uint32_t n)
+{
+    uint32_t calls = 0u;
+    for (uint32_t i = 0u; (i < 1000u) && (st->ign_solves < n); i++) {
+        assert_true(tgt_ignition_step(&f->m, &f->site, &f->c.braking, &f->fl, &f->s0, 20.0, 40.0,
+                                      TGT_PRED_STEPS_PER_CALL, st));
+        calls++;
+    }
+    return calls;
+}
+
+/** The ignition solve: a target 0.05 deg (1.5 km) further down the track is reached by lighting
+ *  the engine later by that distance over the ground-track speed; the solves converge; the engine
+ *  is lit at their time (or at the window's end without them). */
+static void test_ignition_time_moves_the_descent(void **s)
+{
+    (void)s;
+    fixture_t f = fixture();
+    tgt_state_t nom;
+    tgt_reset(&nom);
+    assert_false(tgt_ignite(&nom, 39.0, 0.01, 40.0));  /* no solve: not before the window's end */
+    assert_true(tgt_ignite(&nom, 40.0, 0.01, 40.0));
+    f.site.lat_deg = 12.672 + ((20.0 * 1690.0 / f.site.radius_m) * FSW_DEG_PER_RAD); /* ~20 s of coast */
+    const uint32_t calls = ignition_solves(&f, &nom, 4u);
+    assert_true(calls <= (4u * ((20u + 417u + TGT_PRED_STEPS_PER_CALL - 1u) / TGT_PRED_STEPS_PER_CALL)));
+    assert_true(fabs(nom.ign_step_s) < 0.05);               /* converged */
+    assert_near(nom.ign_t_s, 20.0, 2.0);
+    tgt_state_t far;
+    tgt_reset(&far);
+    const double track_mps = f.s0.v_mci_mps.z * (f.site.radius_m / f.s0.r_mci_m.x);
+    f.site.lat_deg += 0.05;
+    (void)ignition_solves(&f, &far, 4u);
+    const double later_s = (0.05 / FSW_DEG_PER_RAD) * f.site.radius_m / track_mps;
+    assert_near(far.ign_t_s - nom.ign_t_s, later_s, 0.1 * later_s);
+    assert_false(tgt_ignite(&far, far.ign_t_s - 0.02, 0.01, 40.0));
+    assert_true(tgt_ignite(&far, far.ign_t_s - 0.005, 0.01, 40.0));
+    /* the coast flown in the predictor: the gate is reached the coast later */
+    braking_state_t bs;
+    braking_reset(&bs);
+    tgt_pred_t p;
+    tgt_gate_t g0;
+    tgt_gate_t g;
+    assert_true(tgt_predict_gate(&f.m, &f.c.braking, &bs, &f.s0, 0.0, &g0));
+    tgt_pred_begin(&p, &bs, &f.s0, 0.0, 2.5);
+    (void)tgt_pred_advance(&p, &f.m, &f.c.braking, TGT_PRED_STEPS_MAX);
+    assert_true(tgt_pred_result(&p, &f.m, &g) && g.reached);
+    assert_near(g.t_s - g0.t_s, 2.5, 1.01);
+    /* ignition: the braking solve starts afresh, the ignition record stays */
+    far.valid = true;
+    far.hump_m = 300.0;
+    tgt_begin_braking(&far);
+    assert_false(far.valid);
+    assert_near(far.hump_m, 0.0, 0.0);
+    assert_true(far.ign_valid);
+}
+
 static void test_bad_state_refused(void **s)
 {
     (void)s;
@@ -344,6 +402,7 @@ int main(void)
         cmocka_unit_test(test_spread_prediction_equals_one_shot),
         cmocka_unit_test(test_spread_solve_equals_one_shot_within_the_period),
         cmocka_unit_test(test_failing_prediction_leaves_the_state),
+        cmocka_unit_test(test_ignition_time_moves_the_descent),
         cmocka_unit_test(test_bad_state_refused),
         cmocka_unit_test(test_fast_adjustment_travel),
     };

@@ -96,6 +96,8 @@ typedef struct {
     double target_lon_deg;     /**< [deg] landing target, Moon-fixed longitude (east positive) */
     double moon_rotation_radps; /**< [rad/s] the Moon's rotation about MCI z: the filter's omega, guidance
                                      relative to the ground, the held targets turn with the surface */
+    double ignition_window_s;  /**< [s] the coast before ignition lasts at most this (0: lit at once); the
+                                     targeting's ignition solve chooses the time (targeting.h) */
     /* Vehicle */
     double mass0_kg;           /**< [kg] mass at ignition */
     double exhaust_vel_mps;    /**< [m/s] effective exhaust velocity (mdot = F / ve) */

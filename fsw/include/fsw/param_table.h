@@ -140,7 +140,8 @@
     X(105, "target.lat_deg", target_lat_deg, (44.12), "deg", -90.0, 90.0, "brief: landing site 44.12 N (the harness uploads the scenario's [site])") \
     X(106, "target.lon_deg", target_lon_deg, (-19.51), "deg", -180.0, 360.0, "brief: landing site 19.51 W, east positive (the harness uploads the scenario's [site])") \
     X(107, "moon_rotation_radps", moon_rotation_radps, (2.6617e-6), "rad/s", -1e-4, 1e-4, "IAU: sidereal rotation of the Moon, 2 pi / 27.321661 d; the filter's omega and the ground-relative guidance (0: a non-rotating Moon)") \
-    X(108, "descent_law", descent_law, (0.0), "-", 0.0, 1.0, "design: the law of phases 3-5: 0 = quintic (the design card's polynomial law, Apollo's), 1 = coast_brake (the fuel optimum's bang-bang structure)")
+    X(108, "descent_law", descent_law, (0.0), "-", 0.0, 1.0, "design: the law of phases 3-5: 0 = quintic (the design card's polynomial law, Apollo's), 1 = coast_brake (the fuel optimum's bang-bang structure)") \
+    X(109, "ignition_window_s", ignition_window_s, (0.0), "s", 0.0, 120.0, "design (issue 13): the engine-off coast before ignition lasts at most this; the predictor lights the engine when its descent ends over the target, first guess the window middle (the harness uploads 2 x the scenario orbit.coast_s, default.toml 20 s: 40 s); 0 (the library default, a start at perilune): lit at the first step")
 
 /* clang-format on */
 

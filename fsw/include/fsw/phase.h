@@ -73,7 +73,9 @@ typedef enum {
                                 *   (coast_brake.h), to the descriptor's target above the target point */
     PHASE_LAW_QUINTIC_HOLD,    /**< quintic_law.h in HOLD mode: station keeping at the target */
     PHASE_LAW_ENGINE_OFF,      /**< engine off, axis vertical */
-    PHASE_LAW_SAFE_HOLD        /**< thrust at the estimated weight along the last known up */
+    PHASE_LAW_SAFE_HOLD,       /**< thrust at the estimated weight along the last known up */
+    PHASE_LAW_IGNITION_COAST   /**< engine off, axis at the braking law's entry direction, while the
+                                *   targeting chooses the ignition time (main braking's hold stage) */
 } phase_law_t;
 
 /**
@@ -91,7 +93,8 @@ typedef enum {
     X(FSW_LAW_COAST_BRAKE,     "coast_brake",     "coast at minimum thrust, then a constant-deceleration burn") \
     X(FSW_LAW_HOLD,            "hold",            "the quintic station keeping (the hover)") \
     X(FSW_LAW_ENGINE_OFF,      "engine_off",      "engine off, axis vertical") \
-    X(FSW_LAW_SAFE_HOLD,       "safe_hold",       "thrust at the estimated weight along the last known up")
+    X(FSW_LAW_SAFE_HOLD,       "safe_hold",       "thrust at the estimated weight along the last known up") \
+    X(FSW_LAW_COAST,           "coast",           "engine off before ignition, the predictor choosing the ignition time")
 
 #define FSW_LAW_ENUMERATOR_(id, name, summary) id,
 typedef enum {

@@ -52,7 +52,7 @@
  * is indexed by id, so 120+ cannot be appended before them). */
 #define TGT_PERIOD_S 2.0          /**< [s] re-solve period (Apollo P63: 2 s) */
 #define TGT_PRED_DT_S 1.0         /**< [s] predictor step (the law's fastest loop: 20 s) */
-#define TGT_PRED_STEPS_MAX 600u   /**< predictor steps at most (600 s; the nominal burn: 416 s) */
+#define TGT_PRED_STEPS_MAX 700u   /**< predictor steps at most (700 s: a coast of <= 120 s and the burn, nominal 416 s) */
 #define TGT_PRED_STEPS_PER_CALL 20u /**< predictor steps per fsw step (~1.6 k instructions each): two
                                      *   predictions of TGT_PRED_STEPS_MAX in 60 fsw steps < the period's 100 */
 #define TGT_FREEZE_S 25.0         /**< [s] crossrange corrector off below this predicted time to the gate */
@@ -63,6 +63,8 @@
 #define TGT_HUMP_PROBE_M 100.0    /**< [m] secant probe of A */
 #define TGT_LAT_ACC_FRAC 0.15     /**< [-] lateral acceleration <= this x thrust acceleration */
 #define TGT_CROSS_GAIN 3.0        /**< [-] proportional-navigation gain N */
+#define TGT_IGN_STEP_MAX_S 10.0   /**< [s] |change of the ignition time| per ignition solve at most */
+#define TGT_IGN_SOLVES_MIN 2u     /**< ignition solves before the engine may be lit on their time */
 
 typedef struct {
     double lat_deg;        /**< [deg] Moon-fixed latitude */
@@ -109,6 +111,7 @@ typedef struct {
     double r0_m;         /**< [m] radius at the start */
     double alt0_m;       /**< [m] altitude at the start */
     double hump_m;       /**< [m] the hump A flown */
+    double coast_s;      /**< [s] engine-off coast still to fly before the law starts (ignition) */
     uint32_t steps;      /**< predictor iterations made (the gate test counts as one) */
     bool ok;             /**< no failure so far */
     bool reached;        /**< the gate was reached */
@@ -117,7 +120,9 @@ typedef struct {
 
 /** A re-solve in progress: its captured start and the first prediction's miss. */
 typedef struct {
-    uint32_t stage;      /**< 0 idle, 1 the prediction with A0, 2 the one with A0 + probe */
+    uint32_t stage;      /**< 0 idle, 1 the prediction with A0, 2 the one with A0 + probe, 3 the ignition
+                          *   prediction (a coast to t_ig_s, then the law with A = 0) */
+    double t_ig_s;       /**< [s] stage 3: the ignition time it predicts */
     uint32_t calls;      /**< fsw steps (tgt_step calls) the job has run */
     tgt_start_t s0;      /**< the start state captured when the solve was due */
     braking_state_t bs0; /**< the law's state captured with it */
@@ -140,14 +145,20 @@ typedef struct {
     double miss_down_m;      /**< [m] predicted downrange miss at the last solve (positive: gate short) */
     double miss_cross_m;     /**< [m] predicted crossrange miss (positive: target along r x v) */
     double latency_s;        /**< [s] last solve: applied this long after the state it started from */
+    bool ign_valid;          /**< an ignition solve has been made */
+    uint32_t ign_solves;     /**< ignition solves made */
+    double ign_t_s;          /**< [s] the ignition time they chose */
+    double ign_step_s;       /**< [s] the last solve's change of it */
+    double ign_miss_down_m;  /**< [m] the last ignition solve's downrange miss before its change */
     tgt_job_t job;           /**< the re-solve in progress (spread over fsw steps) */
 } tgt_state_t;
 
 /** The target's MCI position at time t_s (rotating Moon). */
 vec3_t tgt_site_mci(const tgt_site_t *s, double t_s);
 void tgt_reset(tgt_state_t *st);
-/** Starts a prediction from s0 with the law's state bs (copied) and the hump A. */
-void tgt_pred_begin(tgt_pred_t *p, const braking_state_t *bs, const tgt_start_t *s0, double hump_m);
+/** Starts a prediction from s0 with the law's state bs (copied) and the hump A, after an engine-off
+ *  coast of coast_s (0: the law from s0). */
+void tgt_pred_begin(tgt_pred_t *p, const braking_state_t *bs, const tgt_start_t *s0, double hump_m, double coast_s);
 /** At most max_steps more predictor iterations (none once done). Returns p->done. */
 bool tgt_pred_advance(tgt_pred_t *p, const tgt_model_t *m, const braking_config_t *bc, uint32_t max_steps);
 /** The gate of a completed prediction. Returns false (out untouched) when it is not done or failed. */
@@ -171,6 +182,20 @@ void tgt_miss(const tgt_site_t *site, const tgt_gate_t *g, vec3_t normal_ref, do
  *  untouched. steps_per_call >= 2 TGT_PRED_STEPS_MAX solves in one call (the one-shot solve). */
 bool tgt_step(const tgt_model_t *m, const tgt_site_t *site, const braking_config_t *bc, const braking_state_t *bs,
               const fastadj_limits_t *fl, const tgt_start_t *s0, uint32_t steps_per_call, tgt_state_t *st);
+/** Before ignition (main braking's coast stage): one fsw step of the ignition solve. Each solve (a
+ *  job of one prediction: the coast from s0 to the ignition time t_ig, then the law from its entry
+ *  with A = 0, to the gate) moves t_ig by the downrange miss over the ground-track speed (a later
+ *  ignition moves the whole descent down the track), at most TGT_IGN_STEP_MAX_S, within
+ *  [s0 time, t_latest_s]; the first from t_first_s; the next starts when one ends. Returns false
+ *  when a prediction fails (the job dropped, the ignition time untouched). */
+bool tgt_ignition_step(const tgt_model_t *m, const tgt_site_t *site, const braking_config_t *bc,
+                       const fastadj_limits_t *fl, const tgt_start_t *s0, double t_first_s, double t_latest_s,
+                       uint32_t steps_per_call, tgt_state_t *st);
+/** The engine is to be lit at t_s (a step of half_step_s either side): TGT_IGN_SOLVES_MIN solves made
+ *  and their time reached, or t_latest_s reached. */
+bool tgt_ignite(const tgt_state_t *st, double t_s, double half_step_s, double t_latest_s);
+/** At ignition: the braking solve starts afresh (none valid, A = 0, no job); the ignition record stays. */
+void tgt_begin_braking(tgt_state_t *st);
 /** tgt_step with TGT_PRED_STEPS_PER_CALL: the flight call, once per fsw step in main braking. */
 bool tgt_update(const tgt_model_t *m, const tgt_site_t *site, const braking_config_t *bc, const braking_state_t *bs,
                 const fastadj_limits_t *fl, const tgt_start_t *s0, tgt_state_t *st);

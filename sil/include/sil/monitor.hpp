@@ -61,6 +61,13 @@ class LandingMonitor {
   /// This step's law (fsw_law_name(), from fsw_output_t or FSW_HK; "" when not known) and engine
   /// command, tallied in the open phase (the law that flew most steps; the commanded thrust range).
   void note_law(const std::string& law, bool engine_on, double thrust_N);
+  /// The command of the step at t_s: its first engine-on is the ignition (report.json "ignition").
+  void note_engine(double t_s, bool engine_on) {
+    if (engine_on && !have_ignition_) {
+      ignition_t_s_ = t_s;
+      have_ignition_ = true;
+    }
+  }
   /// The site the hazard avoidance chose (surface point, Moon-fixed MCMF: harness::site_point_of),
   /// for the distance at touchdown; the last one set counts (the fine site after the coarse one).
   void set_site(const Vec3& site_mcmf_m) { site_ = site_mcmf_m; have_site_ = true; }
@@ -120,6 +127,8 @@ class LandingMonitor {
   double distance_to_target_m_ = -1;  ///< [m] touchdown to target, great circle on the datum sphere
   std::string end_reason_ = "running";
   double wall_s_ = 0;
+  double ignition_t_s_ = 0.0;  ///< [s] the first engine-on command (after the coast before ignition)
+  bool have_ignition_ = false;
   std::string navigation_json_;
 };
 

@@ -41,6 +41,10 @@ struct OrbitConfig {
   /// [m] perilune displaced across the track at its altitude (positive: east), the orbit plane
   /// turned about the perilune velocity (issue 13). Default 0.
   double cross_track_offset_m = 0.0;
+  /// [s] the run starts this long before the perilune, engine off: the flight software's coast
+  /// before ignition (issue 13), which chooses the ignition time; the harness uploads an ignition
+  /// window of twice this (fsw parameter ignition_window_s). Default 0: lit at perilune, t = 0.
+  double coast_s = 0.0;
 };
 
 struct VehicleConfig {
