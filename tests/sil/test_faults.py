@@ -166,12 +166,13 @@ def every_gate(report):
 
 
 def test_range_dropout_10s_in_coarse_avoidance_lands(tmp_path):
-    # Both range beams invalid for 10 s from 440 s (coarse avoidance, ~1.8 km): the filter coasts on the
+    # Both range beams invalid for 10 s from 460 s (coarse avoidance, ~1.8 km; 440 s before the 20 s
+    # coast before ignition of issue 13): the filter coasts on the
     # IMU and the velocimeter; the laws fly the filter's height meanwhile. Every gate met.
-    proc, report, hks = fault_landing(tmp_path, "[range_sensor]\ndropout_start_s = 440.0\ndropout_duration_s = 10.0")
+    proc, report, hks = fault_landing(tmp_path, "[range_sensor]\ndropout_start_s = 460.0\ndropout_duration_s = 10.0")
     assert proc.returncode == 0 and report["all_gates_pass"], every_gate(report)
-    before, inside, after = hk_at(hks, 439.0), hk_at(hks, 449.0), hk_at(hks, 460.0)
-    assert inside.nav_fused[CH_RANGE] == hk_at(hks, 441.0).nav_fused[CH_RANGE]  # nothing fused in the window
+    before, inside, after = hk_at(hks, 459.0), hk_at(hks, 469.0), hk_at(hks, 480.0)
+    assert inside.nav_fused[CH_RANGE] == hk_at(hks, 461.0).nav_fused[CH_RANGE]  # nothing fused in the window
     assert inside.nav_range_beam == 2  # no valid beam to fuse
     assert after.nav_fused[CH_RANGE] > inside.nav_fused[CH_RANGE] > before.nav_fused[CH_RANGE] - 1
     assert report["navigation"]["coarse_avoidance"]["alt_err_m"] ** 2 < 1.0
@@ -210,13 +211,14 @@ def test_imu_spike_in_main_braking_lands(tmp_path):
 
 
 def test_lying_range_sensor_50m_at_2km_lands(tmp_path):
-    # From 436.9 s (2 km above the terrain, coarse avoidance) both beams read 50 m long, still flagged
+    # From 456.9 s (2 km above the terrain, coarse avoidance; 436.9 s before the 20 s coast before
+    # ignition of issue 13) both beams read 50 m long, still flagged
     # valid: the filter's chi-square gate must refuse them (range sigma ~2 m there) and exclude the
     # channel; the landing meets every gate on the IMU and the velocimeter. The laws fly the filter's
     # height meanwhile (nav_filter.c: the refused beam is 50 m off the terrain it learnt), not the lie
     # (before: hover at 50 m true, 4 m reached at 0.85 m, touchdown 5.3 m/s; measured after: hover
     # 99.85 m, touchdown 3.49 m/s, every gate).
-    proc, report, hks = fault_landing(tmp_path, "[range_sensor]\nfault_time_s = 436.9\nfault_bias_step_m = 50.0")
+    proc, report, hks = fault_landing(tmp_path, "[range_sensor]\nfault_time_s = 456.9\nfault_bias_step_m = 50.0")
     end = hks[-1]
     assert end.nav_rejected[CH_RANGE] > 0 or end.nav_exclusions[CH_RANGE] > 0
     assert proc.returncode == 0 and report["all_gates_pass"], every_gate(report)

@@ -61,8 +61,9 @@ def contact_withheld(d, last, step0):
 def test_contact_in_safe_hold_without_nav_cuts_the_engine(bare_fsw, landing_log):
     # The case of the issue: safe hold (navigation lost in coarse avoidance), the engine at the
     # weight (~3900 N); then contact with the navigation still lost. The raw sensors of a real
-    # landing up to 440 s (coarse avoidance, ~1.8 km), then nothing for 60 steps.
-    last, c = replay_landing(bare_fsw, landing_log, 440.0)
+    # landing up to 460 s (coarse avoidance, ~1.8 km; the run starts 20 s before ignition, issue 13),
+    # then nothing for 60 steps.
+    last, c = replay_landing(bare_fsw, landing_log, 460.0)
     assert c.phase == PHASES["coarse_avoidance"] and c.engine_on
     for k in range(1, 61):
         c = bare_fsw.step(withheld(last, last.step + k))
@@ -72,9 +73,9 @@ def test_contact_in_safe_hold_without_nav_cuts_the_engine(bare_fsw, landing_log)
 
 
 def test_contact_in_main_braking_without_nav_cuts_the_engine(bare_fsw, landing_log):
-    # 2 s of a real landing's raw sensors (main braking at full thrust), then contact with every
-    # measurement withheld.
-    last, c = replay_landing(bare_fsw, landing_log, 2.0)
+    # 2 s of a real landing's raw sensors after ignition (main braking at full thrust; lit at ~19.9 s
+    # after the coast of issue 13), then contact with every measurement withheld.
+    last, c = replay_landing(bare_fsw, landing_log, 22.0)
     assert c.phase == PHASES["main_braking"] and c.engine_on
     for k in range(1, 11):  # withheld alone: main braking dead-reckons at full thrust (no cut)
         c = bare_fsw.step(withheld(last, last.step + k))

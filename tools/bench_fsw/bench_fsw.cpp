@@ -101,6 +101,7 @@ int main(int argc, char** argv) {
   cfg.exhaust_vel_mps = sc.vehicle.exhaust_vel_mps;
   cfg.thrust_min_N = sc.vehicle.thrust_min_N;
   cfg.thrust_max_N = sc.vehicle.thrust_max_N;
+  cfg.ignition_window_s = 2.0 * sc.orbit.coast_s;  // the coast before ignition (issue 13), as the harness uploads it
   cfg.braking.thrust_N = sc.vehicle.thrust_max_N;
   cfg.slew_rate_dps = sc.vehicle.slew_rate_dps;
   fsw_state_t st;
