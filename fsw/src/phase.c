@@ -16,7 +16,7 @@ const phase_desc_t *phase_desc(fsw_phase_t p)
      * altitude, which reads tens of metres low over crater rims, would end it early and fast (issue
      * 13 section 4); its floor, braking_floor_margin_m below, is the safety net. */
     static const phase_desc_t k_phases[PHASE_COUNT] = {
-        [PHASE_MAIN_BRAKING] = {.entry = PHASE_ENTRY_NONE, .hold_law = PHASE_LAW_NONE, .hold_target = PHASE_ALT_NONE, .law = PHASE_LAW_MAIN_BRAKING,
+        [PHASE_MAIN_BRAKING] = {.entry = PHASE_ENTRY_NONE, .hold_law = PHASE_LAW_IGNITION_COAST, .hold_target = PHASE_ALT_NONE, .law = PHASE_LAW_MAIN_BRAKING,
                                 .target = PHASE_ALT_NONE, .end_when = PHASE_COND_SPEED_GATE,
                                 .gate_alt = PHASE_ALT_BRAKING_END, .floor_alt = PHASE_ALT_BRAKING_FLOOR,
                                 .timeout = PHASE_TIMEOUT_NONE, .next = PHASE_FAST_ADJUSTMENT,

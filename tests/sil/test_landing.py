@@ -55,9 +55,12 @@ BRIEF_GATES = {
 # 1126.188 / 517.048, 1174.750 / 536.987). issue 13 section 4 (gates): main braking's reference
 # rate includes the rate of the entry offset and of the targeting's hump, and the hump is
 # 16 q^2 (1 - q)^2; main braking ends on its speed gate, its altitude floor 100 m below the safety net
-# (before, nav alone: 1173.451 / 534.728, 1126.235 / 517.145, 1174.561 / 536.811). MEASURED: merged main.
-MEASURED = {"sil/scenarios/default.toml": (1173.433, 534.189), "sil/scenarios/west_light.toml": (1123.524, 513.669),
-            "sil/scenarios/craters.toml": (1174.326, 536.468)}
+# (before: 1173.451 / 534.728, 1126.235 / 517.145, 1174.561 / 536.811). issue 13 (tgt): the targeting's
+# re-solve spread over the fsw steps; the run starts orbit.coast_s = 20 s before the perilune, engine off,
+# and the predictor lights the engine (durations + ~20 s; before: 1173.433 / 534.189, 1123.524 / 513.669,
+# 1174.326 / 536.468); its predictor stops where the phase does. MEASURED: merged main.
+MEASURED = {"sil/scenarios/default.toml": (1173.612, 553.909), "sil/scenarios/west_light.toml": (1122.171, 543.006),
+            "sil/scenarios/craters.toml": (1174.383, 556.523)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 
@@ -119,8 +122,13 @@ def test_gate_values_directly(landing):
     assert abs(ph["slow_descent"]["end_altitude_m"] - 4.0) < 0.5
     td = report["touchdown"]
     assert td["vertical_speed_mps"] < 4.0 and td["horizontal_speed_mps"] < 0.5 and td["tilt_deg"] < 2.0
-    # Free fall from rest at 4 m under lunar gravity: about 2.2 s and 3.6 m/s (brief).
-    assert ph["free_fall"]["t_end_s"] - ph["free_fall"]["t_start_s"] == pytest.approx(2.2, abs=0.1)
+    # Free fall from rest at 4 m under lunar gravity: about 2.2 s and 3.6 m/s (brief); from the cut-off
+    # as flown (its altitude and rate), h = v t + g t^2 / 2, to 0.1 s.
+    sd = ph["slow_descent"]
+    v0, h0 = -sd["end_vertical_speed_mps"], sd["end_altitude_m"]
+    t_fall = (-v0 + math.sqrt(v0 * v0 + 2.0 * 1.62 * h0)) / 1.62
+    assert ph["free_fall"]["t_end_s"] - ph["free_fall"]["t_start_s"] == pytest.approx(t_fall, abs=0.1)
+    assert ph["free_fall"]["t_end_s"] - ph["free_fall"]["t_start_s"] == pytest.approx(2.2, abs=0.15)
     assert td["vertical_speed_mps"] == pytest.approx(3.6, abs=0.1)
     # 2 m (slow_law.arrive_hpos_m's design); over craters 2.5 m: the filter drags its horizontal
     # position over the relief in fine avoidance (the terrain about the datum modelled as white noise,
