@@ -52,9 +52,11 @@ BRIEF_GATES = {
 # state and gives the law the ground-relative velocity (before: 1172.857 / 533.447,
 # 1125.615 / 515.748, 1173.949 / 534.628). issue 12 (nav): covariance and fusion at 25 Hz, an accelerometer
 # z scale-factor state, the plant's IMU noise numbers in the filter (before: 1173.584 / 535.106,
-# 1126.188 / 517.048, 1174.750 / 536.987). MEASURED: this branch's landings.
-MEASURED = {"sil/scenarios/default.toml": (1173.451, 534.728), "sil/scenarios/west_light.toml": (1126.235, 517.145),
-            "sil/scenarios/craters.toml": (1174.561, 536.811)}
+# 1126.188 / 517.048, 1174.750 / 536.987). issue 12 (nav): the relief about the datum learnt on board
+# and in the range variance (before: 1173.451 / 534.728, 1126.235 / 517.145, 1174.561 / 536.811).
+# MEASURED: this branch's landings.
+MEASURED = {"sil/scenarios/default.toml": (1173.450, 534.747), "sil/scenarios/west_light.toml": (1126.175, 517.047),
+            "sil/scenarios/craters.toml": (1174.435, 536.846)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 
