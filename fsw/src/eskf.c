@@ -50,6 +50,7 @@ void eskf_config_default(eskf_config_t *cfg)
     cfg->terrain_sigma_m = 0.2;                 /* the selected site is flat to ~0.2 m */
     cfg->terrain_sigma_frac = 2e-3;             /* 30 m of relief seen from 15 km (mare) */
     cfg->terrain_var_m2 = 0.0;                  /* none known: nav_filter.c sets the relief it measures */
+    cfg->terrain_gate_var_m2 = 0.0;
     cfg->range_min_m = 1.0;                     /* docs/sensors.md */
     cfg->range_max_m = 20000.0;
     cfg->range_incidence_max_rad = 70.0 * deg;
@@ -84,7 +85,7 @@ static bool eskf_config_noise_ok(const eskf_config_t *c)
            eskf_nonneg(c->accel_sf_frac) && eskf_nonneg(c->accel_sf_tau_s) && eskf_pos(c->accel_sfz_sigma0) &&
            eskf_pos(c->star_sigma_rad) &&
            eskf_pos(c->range_sigma_m) && eskf_nonneg(c->range_sigma_frac) && eskf_nonneg(c->range_bias_sigma_m) &&
-           eskf_nonneg(c->terrain_sigma_m) && eskf_nonneg(c->terrain_sigma_frac) && eskf_nonneg(c->terrain_var_m2) && eskf_pos(c->vel_sigma_mps) &&
+           eskf_nonneg(c->terrain_sigma_m) && eskf_nonneg(c->terrain_sigma_frac) && eskf_nonneg(c->terrain_var_m2) && eskf_nonneg(c->terrain_gate_var_m2) && (c->terrain_gate_var_m2 <= c->terrain_var_m2) && eskf_pos(c->vel_sigma_mps) &&
            eskf_nonneg(c->vel_sigma_frac) && eskf_pos(c->vel_scale_sigma_frac) &&
            eskf_nonneg(c->imu_hold_sigma_frac) && (c->imu_hold_sigma_frac <= 10.0);
 }
@@ -574,16 +575,17 @@ static bool eskf_fuse(eskf_state_t *st, double y, const double ph[MAT_N], double
     return ok;
 }
 
-/** Gate, stuck detector, exclusion and fusion of one scalar channel. */
+/** Gate, stuck detector, exclusion and fusion of one scalar channel; the gate's variance is the
+ *  innovation variance less r_gate_less (a part of r_var that weights the fusion but is no jump). */
 static bool eskf_scalar(const eskf_config_t *cfg, eskf_state_t *st, eskf_channel_t *ch, double z, double pred,
-                        double r_var, const double h[MAT_N])
+                        double r_var, double r_gate_less, const double h[MAT_N])
 {
     double ph[MAT_N];
     const double y = z - pred;
     const double s = mat_nn_innov(&st->p, h, r_var, ph);
     bool fused = false;
     if ((s > 0.0) && (isfinite(s) != 0) && (isfinite(y) != 0)) {
-        const double nis = (y * y) / s;
+        const double nis = (y * y) / (s - r_gate_less);
         ch->innov[0] = y;
         ch->nis[0] = nis;
         eskf_stuck_check(cfg, ch, z, pred, sqrt(s));
@@ -625,7 +627,8 @@ bool eskf_update_range(const eskf_config_t *cfg, eskf_state_t *st, const eskf_sc
             const double s_terr = (cfg->terrain_sigma_m + (cfg->terrain_sigma_frac * rho)) / cos_inc;
             const double r_var = (s_sens * s_sens) + (cfg->range_bias_sigma_m * cfg->range_bias_sigma_m) +
                                  (s_terr * s_terr) + (cfg->terrain_var_m2 / (cos_inc * cos_inc));
-            fused = eskf_scalar(cfg, st, ch, m->value, rho, r_var, h);
+            const double c2 = cos_inc * cos_inc;
+            fused = eskf_scalar(cfg, st, ch, m->value, rho, r_var, (cfg->terrain_var_m2 - cfg->terrain_gate_var_m2) / c2, h);
         } else {
             eskf_geometry(ch);
         }
@@ -648,7 +651,7 @@ bool eskf_update_beam(const eskf_config_t *cfg, eskf_state_t *st, uint32_t beam,
             eskf_h_beam_scaled(cfg, &nb, st->vel_sf[beam], beam, &pred, h);
             if ((isfinite(m->value) != 0) && (fabs(m->value) < 1e4)) {
                 const double s_n = cfg->vel_sigma_mps + (cfg->vel_sigma_frac * fabs(m->value));
-                fused = eskf_scalar(cfg, st, ch, m->value, pred, s_n * s_n, h);
+                fused = eskf_scalar(cfg, st, ch, m->value, pred, s_n * s_n, 0.0, h);
             } else {
                 eskf_geometry(ch);
             }

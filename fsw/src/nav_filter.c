@@ -227,6 +227,7 @@ static void fuse(const nav_filter_config_t *cfg, nav_filter_state_t *st, const e
 {
     if ((st->kf.acc.n >= cfg->cov_every) || in->star_valid) {
         st->ecfg.terrain_var_m2 = relief_var(cfg, st, st->kf.acc.dt_s);
+        st->ecfg.terrain_gate_var_m2 = (st->relief_var_m2 > 0.0) ? st->relief_var_m2 : 0.0;
         eskf_propagate_cov(&st->ecfg, &st->kf);
         (void)eskf_update_star(&st->ecfg, &st->kf, in->star_q_mci_b, in->star_t_s, in->star_valid);
         (void)eskf_update_range(&st->ecfg, &st->kf, &in->range);

@@ -56,7 +56,7 @@ BRIEF_GATES = {
 # and in the range variance (before: 1173.451 / 534.728, 1126.235 / 517.145, 1174.561 / 536.811).
 # MEASURED: this branch's landings.
 MEASURED = {"sil/scenarios/default.toml": (1173.450, 534.747), "sil/scenarios/west_light.toml": (1126.175, 517.047),
-            "sil/scenarios/craters.toml": (1174.435, 536.846)}
+            "sil/scenarios/craters.toml": (1174.437, 536.846)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 

@@ -175,11 +175,20 @@ static void test_relief_learnt_over_the_track(void **s)
         rig_step(&r, ((i / 5) % 2 == 0) ? 3.0 : -3.0, false);
         const eskf_channel_t *ch = &r.st.kf.ch[ESKF_CH_RANGE];
         if (((ch->status & ESKF_CS_FUSED) != 0u) && (ch->nis[0] > 1e-12)) {
-            const double s_var = (ch->innov[0] * ch->innov[0]) / ch->nis[0];
-            assert_true(s_var > 4.0 * r.cfg.relief_corr_max);
+            /* the gate counts the relief's variance, not its correlation factor */
+            const double s_gate = (ch->innov[0] * ch->innov[0]) / ch->nis[0];
+            assert_true((s_gate > 4.0) && (s_gate < 4.0 * r.cfg.relief_corr_max));
         }
     }
     assert_near(r.st.relief_var_m2, 4.0, 1e-12);
+    /* the fusion is weighted by the factor: the datum altitude's variance stays far above a flat site's */
+    rig_t flat;
+    rig_init(&flat);
+    rig_step(&flat, 0.0, true);
+    for (int i = 0; i < 100; i++) {
+        rig_step(&flat, 0.0, false);
+    }
+    assert_true(r.st.kf.p.a[0][0] > 10.0 * flat.st.kf.p.a[0][0]);
     for (int lie = 0; lie < 2; lie++) {
         rig_init(&r);
         r.no_vel = true;

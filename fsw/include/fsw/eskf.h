@@ -127,6 +127,9 @@ typedef struct {
     double terrain_var_m2;       /**< [m^2] relief about the datum under the beam, as an equivalent white
                                       range variance at the fusion rate (its correlation along the track
                                       folded in); 0 in the defaults, set each fusion by nav_filter.c */
+    double terrain_gate_var_m2;  /**< [m^2] its part the chi-square gate counts (the relief's own variance,
+                                      <= terrain_var_m2): the correlation weighs the fusion down, it does
+                                      not widen the gate (a lie is a jump the relief does not make) */
     double range_min_m;          /**< [m] */
     double range_max_m;          /**< [m] */
     double range_incidence_max_rad; /**< [rad] beam incidence beyond which range is refused */
