@@ -53,7 +53,7 @@ static double ramp(double speed_mps, double v0_mps, double span_mps, double *dw_
 }
 
 /** The altitude reference: the table's altitude, the entry offset weighted 1 at entry speed to 0 at
- *  the table's end speed, the targeting's hump 16 q^2 (1 - q)^2 with q 1 at entry to 0 at the
+ *  the table's end speed, the targeting's hump 4 q (1 - q) with q 1 at entry to 0 at the
  *  terminal segment's speed (the hump is gone before the terminal part flies to the gate). *dh_dv [s] is the
  *  derivative of the offset and hump terms with the speed, so that the reference rate is that of
  *  the altitude reference actually flown (the table's rate alone lags a moving hump by
@@ -67,8 +67,8 @@ static double alt_reference(const braking_config_t *cfg, const braking_state_t *
     const double s_w = ramp(in->speed_mps, v_end, st->speed_entry_mps - v_end, &ds_dv);
     const double q = ramp(in->speed_mps, cfg->terminal_speed_mps, st->speed_entry_mps - cfg->terminal_speed_mps, &dq_dv);
     const double b = q * (1.0 - q);
-    *dh_dv = (st->alt_offset_m * ds_dv) + (in->hump_m * 32.0 * b * (1.0 - (2.0 * q)) * dq_dv);
-    return table_alt_m + (st->alt_offset_m * s_w) + (in->hump_m * 16.0 * b * b);
+    *dh_dv = (st->alt_offset_m * ds_dv) + (in->hump_m * 4.0 * (1.0 - (2.0 * q)) * dq_dv);
+    return table_alt_m + (st->alt_offset_m * s_w) + (in->hump_m * 4.0 * b);
 }
 
 bool braking_step(const braking_config_t *cfg, braking_state_t *st, const braking_input_t *in,

@@ -256,12 +256,6 @@ def test_generated_scenario_is_accepted_and_flown(tmp_path):
 SUCCESS_FLOOR = 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 section 4, measured on branch gates (2026-12-18): 49/50. The guidance "
-                   "misses are fixed (main braking's reference rate and hump, its speed-gate end, fine_law.tgo_floor_s "
-                   "3 s: before 46/50); the one left is the navigation's altitude over a crater: craters seed "
-                   "3704222595 main_braking.altitude_at_end 3071 m while the onboard altitude (the range beam) reads "
-                   "~3005 m (report navigation.main_braking.alt_err_m -72 m: the vehicle is over a ~70 m deep crater "
-                   "the beam does not see); make montecarlo-run RUN_SEED=3704222595 BASE=craters")
 def test_short_campaign_meets_the_success_floor(short_campaign):
     _, s, records = short_campaign
     sc = s["success"]

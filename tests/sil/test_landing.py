@@ -58,9 +58,12 @@ BRIEF_GATES = {
 # (before: 1173.451 / 534.728, 1126.235 / 517.145, 1174.561 / 536.811). issue 13 (tgt): the targeting's
 # re-solve spread over the fsw steps; the run starts orbit.coast_s = 20 s before the perilune, engine off,
 # and the predictor lights the engine (durations + ~20 s; before: 1173.433 / 534.189, 1123.524 / 513.669,
-# 1174.326 / 536.468); its predictor stops where the phase does. MEASURED: merged main.
-MEASURED = {"sil/scenarios/default.toml": (1173.612, 553.909), "sil/scenarios/west_light.toml": (1122.171, 543.006),
-            "sil/scenarios/craters.toml": (1174.383, 556.523)}
+# 1174.326 / 536.468); its predictor stops where the phase does. issue 12 (nav): the relief about the datum learnt on board and in
+# the range variance (before: 1173.612 / 553.909, 1122.171 / 543.006, 1174.383 / 556.523); the hump back to
+# 4 q (1 - q), its rate kept (16 q^2 (1 - q)^2 lost the targeting's late authority; before: 1173.612 / 553.909,
+# 1122.171 / 543.006, 1174.383 / 556.523). MEASURED: merged main.
+MEASURED = {"sil/scenarios/default.toml": (1173.534, 553.847), "sil/scenarios/west_light.toml": (1122.276, 543.189),
+            "sil/scenarios/craters.toml": (1174.650, 556.858)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 

@@ -329,7 +329,7 @@ static void test_hump_shape_and_its_rate(void **s)
     st.alt_offset_m = 0.0;
     in.hump_m = a_m;
     assert_true(braking_step(&c, &st, &in, &hump));
-    assert_near(hump.alt_ref_m - flat.alt_ref_m, a_m * 16.0 * q * q * (1.0 - q) * (1.0 - q), 1e-6);
+    assert_near(hump.alt_ref_m - flat.alt_ref_m, a_m * 4.0 * q * (1.0 - q), 1e-6);
     /* the rate: d(hump term)/dv by central difference at the same table point, times dv/dt */
     const double dv = 1e-3;
     double h_of_v[2];
@@ -358,9 +358,11 @@ static void test_hump_shape_and_its_rate(void **s)
     assert_rel_near(hump.vz_ref_mps - flat.vz_ref_mps, dh_dv * dvdt, 1e-4);
 }
 
-/** At the terminal speed the hump has no value and no rate: the reference and its rate are the
- *  table's just above and just below (no kink for the terminal part to absorb). */
-static void test_hump_fades_without_a_kink(void **s)
+/** At the terminal speed the hump has no value: the reference is the table's just above and just
+ *  below; below it (the terminal part) the rate is the table's too. Above, the 4 q (1 - q) hump keeps
+ *  a rate 4 A / (v_entry - v_terminal) dv/dt: the targeting's late authority (a 16 q^2 (1 - q)^2 shape
+ *  without that rate step lost it: aim points 65..155 m off in tests/sil/test_targeting.py). */
+static void test_hump_fades_to_the_table(void **s)
 {
     (void)s;
     const braking_config_t c = cfg();
@@ -380,8 +382,10 @@ static void test_hump_fades_without_a_kink(void **s)
         assert_true(braking_step(&c, &st, &x, &with));
         x.hump_m = 0.0;
         assert_true(braking_step(&c, &st, &x, &without));
-        assert_near(with.alt_ref_m, without.alt_ref_m, 1e-3);
-        assert_near(with.vz_ref_mps, without.vz_ref_mps, 1e-3);
+        assert_near(with.alt_ref_m, without.alt_ref_m, 1e-1);
+        if (k == 0) {
+            assert_near(with.vz_ref_mps, without.vz_ref_mps, 1e-9);
+        }
     }
 }
 
@@ -429,7 +433,7 @@ int main(void)
         cmocka_unit_test(test_lateral_acceleration_tilts_the_thrust),
         cmocka_unit_test(test_hump_raises_the_reference),
         cmocka_unit_test(test_hump_shape_and_its_rate),
-        cmocka_unit_test(test_hump_fades_without_a_kink),
+        cmocka_unit_test(test_hump_fades_to_the_table),
         cmocka_unit_test(test_entry_offset_adds_its_rate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
