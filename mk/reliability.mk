@@ -298,8 +298,9 @@ ARM_MCU      := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
 # later -O wins over FSW_CFLAGS' -O2: -8.3 KB, every double operation being a soft-float call
 # either way) and tools/arm/arm_isfinite.h forced in (isfinite as an exponent test instead of two
 # soft-float compares: -3.2 KB). Neither changes a number (IEEE soft-float routines are the same
-# calls; -std=c11 keeps -ffp-contract=off); the host build is untouched. docs/reliability.md.
-ARM_FSW_OPT   := -Os -include tools/arm/arm_isfinite.h
+# calls; -std=c11 keeps -ffp-contract=off); the host build is untouched. FSW_PARAM_NAMES_OFF_BOARD:
+# the parameter names and units stay on the ground (fsw/params.h; -5.3 KB). docs/reliability.md.
+ARM_FSW_OPT   := -Os -include tools/arm/arm_isfinite.h -DFSW_PARAM_NAMES_OFF_BOARD
 ARM_FSW_FLAGS = $(FSW_CFLAGS) $(ARM_FSW_OPT) $(ARM_MCU) --specs=nano.specs -fstack-usage
 ARM_FSW_DEP   := tools/arm/arm_isfinite.h
 ARM_APP_FLAGS = -std=c11 -O2 -g -Wall -Wextra -Werror -ffunction-sections -fdata-sections -Ifsw/include \

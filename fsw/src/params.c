@@ -12,8 +12,13 @@
 
 /* Designated by id: a duplicated id is a compile error (-Woverride-init), a missing one an empty
  * row that test_params finds. */
+#if defined(FSW_PARAM_NAMES_OFF_BOARD)
+#define FSW_PARAM_TEXT_(s) ""
+#else
+#define FSW_PARAM_TEXT_(s) s
+#endif
 #define FSW_PARAM_ROW_(id, name, field, def, unit, min, max, source) \
-    [(id)] = {name, unit, offsetof(fsw_config_t, field), (min), (max), (def)},
+    [(id)] = {FSW_PARAM_TEXT_(name), FSW_PARAM_TEXT_(unit), offsetof(fsw_config_t, field), (min), (max), (def)},
 static const fsw_param_info_t PARAMS[] = {FSW_PARAMS(FSW_PARAM_ROW_)};
 
 #define PARAM_COUNT ((uint16_t)(sizeof PARAMS / sizeof PARAMS[0]))
@@ -30,8 +35,8 @@ const fsw_param_info_t *fsw_param_info(uint16_t id)
 
 bool fsw_param_find(const char *name, uint16_t *id)
 {
-    if ((name == NULL) || (id == NULL)) {
-        return false;
+    if ((name == NULL) || (id == NULL) || (FSW_PARAM_NAME_LEN < 2u)) {
+        return false; /* FSW_PARAM_NAMES_OFF_BOARD: no names on board */
     }
     for (uint16_t i = 0u; i < PARAM_COUNT; ++i) {
         if (strncmp(PARAMS[i].name, name, FSW_PARAM_NAME_LEN) == 0) {

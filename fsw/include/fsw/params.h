@@ -19,8 +19,16 @@
 
 #include "fsw/fsw.h"
 
+/* FSW_PARAM_NAMES_OFF_BOARD (the Cortex-M4F images, mk/reliability.mk): the names and units stay on the
+ * ground, in param_table.h and the host tools, as cFS keeps table definitions; the flight image uploads
+ * and checks by id only (-5.3 KB of .rodata). fsw_param_find() then finds nothing. */
+#if defined(FSW_PARAM_NAMES_OFF_BOARD)
+#define FSW_PARAM_NAME_LEN 1u
+#define FSW_PARAM_UNIT_LEN 1u
+#else
 #define FSW_PARAM_NAME_LEN 40u /**< name buffer, NUL included (arrays, not pointers: the table is pure .rodata) */
 #define FSW_PARAM_UNIT_LEN 12u
+#endif
 
 typedef struct {
     char name[FSW_PARAM_NAME_LEN]; /**< stable dotted name, e.g. "coarse_law.speed_limit_mps" */
