@@ -61,9 +61,10 @@ BRIEF_GATES = {
 # 1174.326 / 536.468); its predictor stops where the phase does. issue 12 (nav): the relief about the datum learnt on board and in
 # the range variance (before: 1173.612 / 553.909, 1122.171 / 543.006, 1174.383 / 556.523); the hump back to
 # 4 q (1 - q), its rate kept (16 q^2 (1 - q)^2 lost the targeting's late authority; before: 1173.612 / 553.909,
-# 1122.171 / 543.006, 1174.383 / 556.523). MEASURED: merged main.
-MEASURED = {"sil/scenarios/default.toml": (1173.534, 553.847), "sil/scenarios/west_light.toml": (1122.276, 543.189),
-            "sil/scenarios/craters.toml": (1174.650, 556.858)}
+# 1122.171 / 543.006, 1174.383 / 556.523); slow descent's vertical floor 3 s -> 1 s (slow_law.tgo_min_s: the
+# receding cubic overshot 4 m; before: 1173.534 / 553.847, 1122.276 / 543.189, 1174.650 / 556.858). MEASURED: branch slow4m.
+MEASURED = {"sil/scenarios/default.toml": (1173.052, 553.192), "sil/scenarios/west_light.toml": (1121.841, 542.572),
+            "sil/scenarios/craters.toml": (1174.277, 556.360)}
 FUEL_TOL_KG, TIME_TOL_S = 0.5, 0.5
 
 

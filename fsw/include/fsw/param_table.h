@@ -105,7 +105,7 @@
     X(70, "cutoff_alt_m", cutoff_alt_m, (4.0), "m", 0.5, 50.0, "brief: speed 0 and engine cut at 4 m") \
     X(71, "slow_law.speed_limit_mps", slow_law.speed_limit_mps, (10.0), "m/s", 0.1, 500.0, "design: above the optimum's 9 m/s") \
     X(72, "slow_law.tilt_max_deg", slow_law.tilt_max_deg, (10.0), "deg", 0.0, 90.0, "design") \
-    X(73, "slow_law.tgo_min_s", slow_law.tgo_min_s, (3.0), "s", 0.1, 1000.0, "design: time-to-go scan range") \
+    X(73, "slow_law.tgo_min_s", slow_law.tgo_min_s, (1.0), "s", 0.1, 1000.0, "design: time-to-go scan range, and the vertical floor below tgo_floor_s (min of the two): at 3 s the receding cubic (zeta 0.82) overshot 4 m and a dispersed flat landing reached the 3.5 m floor at 0.24 m/s (issue 13 s4)") \
     X(74, "slow_law.tgo_max_s", slow_law.tgo_max_s, (200.0), "s", 0.1, 5000.0, "design: time-to-go scan range") \
     X(75, "slow_law.research_period_s", slow_law.research_period_s, (1e9), "s", 0.02, 1000000000.0, "design: T chosen once per target, then counted down (as Apollo)") \
     X(76, "slow_law.tgo_freeze_s", slow_law.tgo_freeze_s, (3.0), "s", 0.0, 100.0, "design: the plan's end is stiff; keep T counting down there") \
