@@ -46,53 +46,147 @@ static double excess(double value, double limit)
 
 static double excess_abs(double value, double limit) { return (value > limit) ? (value - limit) : 0.0; }
 
-double plan_violation(const tgo_limits_t *lim, plan_t *plan, double mass_kg, vec3_t g_enu_mps2, double vz0_mps)
+/** The limits of one search, computed once (the same expressions as per candidate before). */
+typedef struct {
+    double f_hi;         /**< [N] thrust ceiling with margin */
+    double f_lo;         /**< [N] thrust floor with margin */
+    double v_lim;        /**< [m/s] vertical speed limit */
+    double cos_tilt_max; /**< cosine of the tilt limit */
+    double slew_rps;     /**< [rad/s] slew rate limit */
+} viol_lim_t;
+
+static viol_lim_t viol_limits(const tgo_limits_t *lim, double vz0_mps)
 {
-    const double f_hi = lim->thrust_max_N * (1.0 - lim->thrust_hi_margin);
-    const double f_lo = lim->thrust_min_N * (1.0 + lim->thrust_lo_margin);
-    const double v_lim = fmax(lim->speed_limit_mps, fabs(vz0_mps) + 1e-6);
-    const double cos_tilt_max = cos(lim->tilt_max_deg * FSW_RAD_PER_DEG);
+    viol_lim_t vl;
+    vl.f_hi = lim->thrust_max_N * (1.0 - lim->thrust_hi_margin);
+    vl.f_lo = lim->thrust_min_N * (1.0 + lim->thrust_lo_margin);
+    vl.v_lim = fmax(lim->speed_limit_mps, fabs(vz0_mps) + 1e-6);
+    vl.cos_tilt_max = cos(lim->tilt_max_deg * FSW_RAD_PER_DEG);
+    vl.slew_rps = lim->slew_max_dps * FSW_RAD_PER_DEG;
+    return vl;
+}
+
+/** One sample of a plan: specific thrust |f|, its up component, vertical rate, turn rate. */
+typedef struct {
+    double fn;     /**< [m/s^2] |a - g| */
+    double fz;     /**< [m/s^2] up component of a - g */
+    double vz;     /**< [m/s] vertical rate */
+    double rate;   /**< [rad/s] |f x j| / |f|^2 (valid when fn > 1e-9) */
+} plan_sample_t;
+
+static plan_sample_t plan_sample(const plan_t *plan, vec3_t g_enu_mps2, uint32_t i)
+{
+    /* vec3_sub, vec3_cross, vec3_norm written out (the same expressions, without the calls) */
+    const double t = plan->T_s * (double)i / (double)(PLAN_SAMPLES - 1u);
+    const quintic_t *q = plan->axis;
+    const double fx = quintic_acc(&q[0], t) - g_enu_mps2.x; /* specific thrust; its derivative is the jerk */
+    const double fy = quintic_acc(&q[1], t) - g_enu_mps2.y;
+    const double fz = quintic_acc(&q[2], t) - g_enu_mps2.z;
+    const double jx = quintic_jerk(&q[0], t);
+    const double jy = quintic_jerk(&q[1], t);
+    const double jz = quintic_jerk(&q[2], t);
+    plan_sample_t s;
+    s.fn = sqrt((fx * fx) + (fy * fy) + (fz * fz));
+    s.fz = fz;
+    s.vz = quintic_vel(&q[PLAN_AXIS_UP], t);
+    s.rate = 0.0;
+    if (s.fn > 1e-9) {
+        const double cx = (fy * jz) - (fz * jy);
+        const double cy = (fz * jx) - (fx * jz);
+        const double cz = (fx * jy) - (fy * jx);
+        s.rate = sqrt((cx * cx) + (cy * cy) + (cz * cz)) / (s.fn * s.fn);
+    }
+    return s;
+}
+
+static double violation_of(const viol_lim_t *vl, plan_t *plan, double mass_kg, vec3_t g_enu_mps2)
+{
     double thrust_hi = 0.0;
     double thrust_lo = HUGE_VAL;
     double vz_max = 0.0;
     double cos_tilt_min = 1.0;
     double rate_max_rps = 0.0;
     for (uint32_t i = 0u; i < PLAN_SAMPLES; i++) {
-        const double t = plan->T_s * (double)i / (double)(PLAN_SAMPLES - 1u);
-        const vec3_t a = vec3_make(quintic_acc(&plan->axis[0], t), quintic_acc(&plan->axis[1], t),
-                                   quintic_acc(&plan->axis[2], t));
-        const vec3_t j = vec3_make(quintic_jerk(&plan->axis[0], t), quintic_jerk(&plan->axis[1], t),
-                                   quintic_jerk(&plan->axis[2], t));
-        const vec3_t fv = vec3_sub(a, g_enu_mps2); /* specific thrust; its derivative is the jerk */
-        const double fn = vec3_norm(fv);
-        const double f = mass_kg * fn;
+        const plan_sample_t s = plan_sample(plan, g_enu_mps2, i);
+        const double f = mass_kg * s.fn;
         thrust_hi = fmax(thrust_hi, f);
         thrust_lo = fmin(thrust_lo, f);
-        vz_max = fmax(vz_max, fabs(quintic_vel(&plan->axis[PLAN_AXIS_UP], t)));
-        if (fn > 1e-9) {
-            cos_tilt_min = fmin(cos_tilt_min, fv.z / fn);
-            rate_max_rps = fmax(rate_max_rps, vec3_norm(vec3_cross(fv, j)) / (fn * fn));
+        vz_max = fmax(vz_max, fabs(s.vz));
+        if (s.fn > 1e-9) {
+            cos_tilt_min = fmin(cos_tilt_min, s.fz / s.fn);
+            rate_max_rps = fmax(rate_max_rps, s.rate);
         }
     }
     /* Hard limits (engine, tilt, speed) outweigh the slew rate, which the attitude loop can
      * exceed for a moment at the cost of a lag: the least-violating fallback keeps the former. */
-    const double hard = excess(thrust_hi, f_hi) + excess(-thrust_lo, -f_lo) + excess(vz_max, v_lim) +
-                        excess_abs(cos_tilt_max, cos_tilt_min);
-    const double slew = excess(rate_max_rps, lim->slew_max_dps * FSW_RAD_PER_DEG);
+    const double hard = excess(thrust_hi, vl->f_hi) + excess(-thrust_lo, -vl->f_lo) + excess(vz_max, vl->v_lim) +
+                        excess_abs(vl->cos_tilt_max, cos_tilt_min);
+    const double slew = excess(rate_max_rps, vl->slew_rps);
     const double v = (PLAN_HARD_WEIGHT * hard) + slew;
     plan->violation_hard = (isfinite(hard) != 0) ? hard : HUGE_VAL;
     plan->violation_slew = (isfinite(slew) != 0) ? slew : HUGE_VAL;
     return (isfinite(v) != 0) ? v : HUGE_VAL;
 }
 
-static bool evaluate(const tgo_limits_t *lim, const plan_bc_t *bc, double mass_kg, vec3_t g_enu_mps2, double T_s,
-                     plan_t *plan)
+/** violation_of(...) <= 0 without its value: stops at the first sample over a limit. Every
+ *  excess term is > 0 exactly when its running max (min) passes the limit, and fmax/fmin skip
+ *  a NaN sample as the comparisons below do, so the answer is the same. */
+static bool plan_feasible(const viol_lim_t *vl, const plan_t *plan, double mass_kg, vec3_t g_enu_mps2)
+{
+    bool ok = !(0.0 > vl->f_hi) && !(0.0 > vl->v_lim) && !(vl->cos_tilt_max > 1.0) && !(0.0 > vl->slew_rps);
+    for (uint32_t i = 0u; (i < PLAN_SAMPLES) && ok; i++) {
+        const plan_sample_t s = plan_sample(plan, g_enu_mps2, i);
+        const double f = mass_kg * s.fn;
+        ok = !(f > vl->f_hi) && !(f < vl->f_lo) && !(fabs(s.vz) > vl->v_lim);
+        if (ok && (s.fn > 1e-9)) {
+            ok = !(vl->cos_tilt_max > (s.fz / s.fn)) && !(s.rate > vl->slew_rps);
+        }
+    }
+    return ok;
+}
+
+double plan_violation(const tgo_limits_t *lim, plan_t *plan, double mass_kg, vec3_t g_enu_mps2, double vz0_mps)
+{
+    const viol_lim_t vl = viol_limits(lim, vz0_mps);
+    return violation_of(&vl, plan, mass_kg, g_enu_mps2);
+}
+
+/** The vertical rate the speed limit must at least allow: the target rate itself is inside it
+ *  (a fly-through target at the limit). */
+static double bc_vz0(const plan_bc_t *bc)
+{
+    const quintic_bc_t *up = &bc->axis[PLAN_AXIS_UP];
+    return fmax(fabs(up->v0), fabs(up->vf));
+}
+
+static bool evaluate_vl(const viol_lim_t *vl, const plan_bc_t *bc, double mass_kg, vec3_t g_enu_mps2, double T_s,
+                        plan_t *plan)
 {
     bool ok = plan_solve(bc, T_s, plan);
     if (ok) {
-        /* the target rate itself is inside the speed limit (a fly-through target at the limit) */
-        const quintic_bc_t *up = &bc->axis[PLAN_AXIS_UP];
-        plan->violation = plan_violation(lim, plan, mass_kg, g_enu_mps2, fmax(fabs(up->v0), fabs(up->vf)));
+        plan->violation = violation_of(vl, plan, mass_kg, g_enu_mps2);
+    }
+    return ok;
+}
+
+static bool evaluate(const tgo_limits_t *lim, const plan_bc_t *bc, double mass_kg, vec3_t g_enu_mps2, double T_s,
+                     plan_t *plan)
+{
+    const viol_lim_t vl = viol_limits(lim, bc_vz0(bc));
+    return evaluate_vl(&vl, bc, mass_kg, g_enu_mps2, T_s, plan);
+}
+
+/** evaluate(...) and violation <= 0, the plan (violations 0) written only then. */
+static bool evaluate_feasible(const viol_lim_t *vl, const plan_bc_t *bc, double mass_kg, vec3_t g_enu_mps2,
+                              double T_s, plan_t *plan)
+{
+    plan_t p;
+    bool ok = plan_solve(bc, T_s, &p) && plan_feasible(vl, &p, mass_kg, g_enu_mps2);
+    if (ok) {
+        p.violation = 0.0;
+        p.violation_hard = 0.0;
+        p.violation_slew = 0.0;
+        *plan = p;
     }
     return ok;
 }
@@ -117,6 +211,7 @@ bool throttle_select_tgo(const tgo_limits_t *lim, const plan_bc_t *bc, double ma
                          plan_t *best)
 {
     const double ratio = lim->tgo_max_s / lim->tgo_min_s;
+    const viol_lim_t vl = viol_limits(lim, bc_vz0(bc));
     bool have = false;
     bool found = false;
     double t_prev = lim->tgo_min_s;
@@ -125,7 +220,7 @@ bool throttle_select_tgo(const tgo_limits_t *lim, const plan_bc_t *bc, double ma
     /* Geometric scan: the first feasible candidate, or else the least violating one. */
     for (uint32_t k = 0u; (k < TGO_SCAN_POINTS) && !found; k++) {
         const double T = lim->tgo_min_s * pow(ratio, (double)k / (double)(TGO_SCAN_POINTS - 1u));
-        if (evaluate(lim, bc, mass_kg, g_enu_mps2, T, &cand)) {
+        if (evaluate_vl(&vl, bc, mass_kg, g_enu_mps2, T, &cand)) {
             if (!have || (cand.violation < best->violation)) {
                 *best = cand;
                 have = true;
@@ -144,9 +239,8 @@ bool throttle_select_tgo(const tgo_limits_t *lim, const plan_bc_t *bc, double ma
         double hi = t_first;
         for (uint32_t i = 0u; i < TGO_BISECT_ITERS; i++) {
             const double mid = 0.5 * (lo + hi);
-            if (evaluate(lim, bc, mass_kg, g_enu_mps2, mid, &cand) && (cand.violation <= 0.0)) {
+            if (evaluate_feasible(&vl, bc, mass_kg, g_enu_mps2, mid, best)) {
                 hi = mid;
-                *best = cand;
             } else {
                 lo = mid;
             }

@@ -33,10 +33,34 @@ typedef struct {
  * number or any boundary value is not finite.
  */
 bool quintic_solve(const quintic_bc_t *bc, double T_s, quintic_t *q);
-/** Position, rate, acceleration, jerk at time t (t is not clamped to [0, T]). */
-double quintic_pos(const quintic_t *q, double t_s);
-double quintic_vel(const quintic_t *q, double t_s);
-double quintic_acc(const quintic_t *q, double t_s);
-double quintic_jerk(const quintic_t *q, double t_s);
+/* Position, rate, acceleration, jerk at time t (t is not clamped to [0, T]). Inline: the
+ * time-to-go search evaluates them 16 x 7 times per candidate (the call cost was most of it). */
+static inline double quintic_pos(const quintic_t *q, double t_s)
+{
+    const double *c = q->c;
+    const double t = t_s;
+    return c[0] + (t * (c[1] + (t * (c[2] + (t * (c[3] + (t * (c[4] + (t * c[5])))))))));
+}
+
+static inline double quintic_vel(const quintic_t *q, double t_s)
+{
+    const double *c = q->c;
+    const double t = t_s;
+    return c[1] + (t * ((2.0 * c[2]) + (t * ((3.0 * c[3]) + (t * ((4.0 * c[4]) + (t * 5.0 * c[5])))))));
+}
+
+static inline double quintic_acc(const quintic_t *q, double t_s)
+{
+    const double *c = q->c;
+    const double t = t_s;
+    return (2.0 * c[2]) + (t * ((6.0 * c[3]) + (t * ((12.0 * c[4]) + (t * 20.0 * c[5])))));
+}
+
+static inline double quintic_jerk(const quintic_t *q, double t_s)
+{
+    const double *c = q->c;
+    const double t = t_s;
+    return (6.0 * c[3]) + (t * ((24.0 * c[4]) + (t * 60.0 * c[5])));
+}
 
 #endif /* FSW_QUINTIC_H */
