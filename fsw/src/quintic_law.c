@@ -207,32 +207,65 @@ static plan_bc_t counting_bc(const throttle_config_t *cfg, const throttle_state_
     return b;
 }
 
-bool throttle_select_tgo(const tgo_limits_t *lim, const plan_bc_t *bc, double mass_kg, vec3_t g_enu_mps2,
-                         plan_t *best)
+static double scan_time(const tgo_limits_t *lim, uint32_t k)
 {
     const double ratio = lim->tgo_max_s / lim->tgo_min_s;
-    const viol_lim_t vl = viol_limits(lim, bc_vz0(bc));
-    bool have = false;
+    return lim->tgo_min_s * pow(ratio, (double)k / (double)(TGO_SCAN_POINTS - 1u));
+}
+
+/** The scan's first feasible candidate (its plan into best, its time into t_first, the last
+ *  solvable infeasible time before it into t_prev); feasibility only, each candidate stops at
+ *  its first sample over a limit. The infeasible candidates' values are not needed: a feasible
+ *  one (violation 0) is always below them and becomes the least-violating choice. */
+static bool scan_first_feasible(const tgo_limits_t *lim, const viol_lim_t *vl, const plan_bc_t *bc, double mass_kg,
+                                vec3_t g_enu_mps2, plan_t *best, double *t_prev, double *t_first)
+{
     bool found = false;
-    double t_prev = lim->tgo_min_s;
-    double t_first = lim->tgo_min_s;
-    plan_t cand;
-    /* Geometric scan: the first feasible candidate, or else the least violating one. */
     for (uint32_t k = 0u; (k < TGO_SCAN_POINTS) && !found; k++) {
-        const double T = lim->tgo_min_s * pow(ratio, (double)k / (double)(TGO_SCAN_POINTS - 1u));
-        if (evaluate_vl(&vl, bc, mass_kg, g_enu_mps2, T, &cand)) {
+        const double T = scan_time(lim, k);
+        plan_t p;
+        if (plan_solve(bc, T, &p)) {
+            found = plan_feasible(vl, &p, mass_kg, g_enu_mps2);
+            if (found) {
+                p.violation = 0.0;
+                p.violation_hard = 0.0;
+                p.violation_slew = 0.0;
+                *best = p;
+                *t_first = T;
+            } else {
+                *t_prev = T;
+            }
+        }
+    }
+    return found;
+}
+
+/** No feasible candidate: the least violating one over the whole scan (false if none solves). */
+static bool scan_least_violating(const tgo_limits_t *lim, const viol_lim_t *vl, const plan_bc_t *bc, double mass_kg,
+                                 vec3_t g_enu_mps2, plan_t *best)
+{
+    bool have = false;
+    plan_t cand;
+    for (uint32_t k = 0u; k < TGO_SCAN_POINTS; k++) {
+        if (evaluate_vl(vl, bc, mass_kg, g_enu_mps2, scan_time(lim, k), &cand)) {
             if (!have || (cand.violation < best->violation)) {
                 *best = cand;
                 have = true;
             }
-            if (cand.violation <= 0.0) {
-                found = true;
-                t_first = T;
-            } else {
-                t_prev = T;
-            }
         }
     }
+    return have;
+}
+
+bool throttle_select_tgo(const tgo_limits_t *lim, const plan_bc_t *bc, double mass_kg, vec3_t g_enu_mps2,
+                         plan_t *best)
+{
+    const viol_lim_t vl = viol_limits(lim, bc_vz0(bc));
+    double t_prev = lim->tgo_min_s;
+    double t_first = lim->tgo_min_s;
+    /* Geometric scan: the first feasible candidate, or else the least violating one. */
+    const bool found = scan_first_feasible(lim, &vl, bc, mass_kg, g_enu_mps2, best, &t_prev, &t_first);
+    const bool have = found || scan_least_violating(lim, &vl, bc, mass_kg, g_enu_mps2, best);
     /* Bisection between the last infeasible and the first feasible candidate. */
     if (found && (t_first > lim->tgo_min_s)) {
         double lo = t_prev;
