@@ -74,28 +74,45 @@ typedef struct {
     double rate;   /**< [rad/s] |f x j| / |f|^2 (valid when fn > 1e-9) */
 } plan_sample_t;
 
-static plan_sample_t plan_sample(const plan_t *plan, vec3_t g_enu_mps2, uint32_t i)
+static double sample_time(const plan_t *plan, uint32_t i)
 {
-    /* vec3_sub, vec3_cross, vec3_norm written out (the same expressions, without the calls) */
-    const double t = plan->T_s * (double)i / (double)(PLAN_SAMPLES - 1u);
+    return plan->T_s * (double)i / (double)(PLAN_SAMPLES - 1u);
+}
+
+/** Specific thrust a - g at t (its derivative is the jerk) into f; returns |f|.
+ *  vec3_sub, vec3_cross, vec3_norm are written out here and below (the same expressions,
+ *  without the calls). */
+static inline double sample_thrust(const plan_t *plan, vec3_t g_enu_mps2, double t, double f[3])
+{
     const quintic_t *q = plan->axis;
-    const double fx = quintic_acc(&q[0], t) - g_enu_mps2.x; /* specific thrust; its derivative is the jerk */
-    const double fy = quintic_acc(&q[1], t) - g_enu_mps2.y;
-    const double fz = quintic_acc(&q[2], t) - g_enu_mps2.z;
+    f[0] = quintic_acc(&q[0], t) - g_enu_mps2.x;
+    f[1] = quintic_acc(&q[1], t) - g_enu_mps2.y;
+    f[2] = quintic_acc(&q[2], t) - g_enu_mps2.z;
+    return sqrt((f[0] * f[0]) + (f[1] * f[1]) + (f[2] * f[2]));
+}
+
+/** [rad/s] turn rate |f x j| / |f|^2 of the thrust direction at t (fn > 1e-9). */
+static inline double sample_rate(const plan_t *plan, double t, const double f[3], double fn)
+{
+    const quintic_t *q = plan->axis;
     const double jx = quintic_jerk(&q[0], t);
     const double jy = quintic_jerk(&q[1], t);
     const double jz = quintic_jerk(&q[2], t);
+    const double cx = (f[1] * jz) - (f[2] * jy);
+    const double cy = (f[2] * jx) - (f[0] * jz);
+    const double cz = (f[0] * jy) - (f[1] * jx);
+    return sqrt((cx * cx) + (cy * cy) + (cz * cz)) / (fn * fn);
+}
+
+static plan_sample_t plan_sample(const plan_t *plan, vec3_t g_enu_mps2, uint32_t i)
+{
+    const double t = sample_time(plan, i);
+    double f[3];
     plan_sample_t s;
-    s.fn = sqrt((fx * fx) + (fy * fy) + (fz * fz));
-    s.fz = fz;
-    s.vz = quintic_vel(&q[PLAN_AXIS_UP], t);
-    s.rate = 0.0;
-    if (s.fn > 1e-9) {
-        const double cx = (fy * jz) - (fz * jy);
-        const double cy = (fz * jx) - (fx * jz);
-        const double cz = (fx * jy) - (fy * jx);
-        s.rate = sqrt((cx * cx) + (cy * cy) + (cz * cz)) / (s.fn * s.fn);
-    }
+    s.fn = sample_thrust(plan, g_enu_mps2, t, f);
+    s.fz = f[2];
+    s.vz = quintic_vel(&plan->axis[PLAN_AXIS_UP], t);
+    s.rate = (s.fn > 1e-9) ? sample_rate(plan, t, f, s.fn) : 0.0;
     return s;
 }
 
@@ -135,11 +152,14 @@ static bool plan_feasible(const viol_lim_t *vl, const plan_t *plan, double mass_
 {
     bool ok = !(0.0 > vl->f_hi) && !(0.0 > vl->v_lim) && !(vl->cos_tilt_max > 1.0) && !(0.0 > vl->slew_rps);
     for (uint32_t i = 0u; (i < PLAN_SAMPLES) && ok; i++) {
-        const plan_sample_t s = plan_sample(plan, g_enu_mps2, i);
-        const double f = mass_kg * s.fn;
-        ok = !(f > vl->f_hi) && !(f < vl->f_lo) && !(fabs(s.vz) > vl->v_lim);
-        if (ok && (s.fn > 1e-9)) {
-            ok = !(vl->cos_tilt_max > (s.fz / s.fn)) && !(s.rate > vl->slew_rps);
+        /* the cheap tests first: the jerks and the turn rate only when the rest passes */
+        const double t = sample_time(plan, i);
+        double fv[3];
+        const double fn = sample_thrust(plan, g_enu_mps2, t, fv);
+        const double f = mass_kg * fn;
+        ok = !(f > vl->f_hi) && !(f < vl->f_lo) && !(fabs(quintic_vel(&plan->axis[PLAN_AXIS_UP], t)) > vl->v_lim);
+        if (ok && (fn > 1e-9)) {
+            ok = !(vl->cos_tilt_max > (fv[2] / fn)) && !(sample_rate(plan, t, fv, fn) > vl->slew_rps);
         }
     }
     return ok;
