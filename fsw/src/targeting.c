@@ -13,26 +13,6 @@ vec3_t tgt_site_mci(const tgt_site_t *s, double t_s)
     return vec3_scale(vec3_make(cos(lat) * cos(lon), cos(lat) * sin(lon), sin(lat)), s->radius_m);
 }
 
-void tgt_reset(tgt_state_t *st)
-{
-    st->valid = false;
-    st->frozen = false;
-    st->down_frozen = false;
-    st->t_solve_s = 0.0;
-    st->hump_m = 0.0;
-    st->lat_acc_mci_mps2 = vec3_make(0.0, 0.0, 0.0);
-    st->tgo_s = 0.0;
-    st->miss_down_m = 0.0;
-    st->miss_cross_m = 0.0;
-    st->latency_s = 0.0;
-    st->job = (tgt_job_t){0};
-    st->ign_valid = false;
-    st->ign_solves = 0u;
-    st->ign_t_s = 0.0;
-    st->ign_step_s = 0.0;
-    st->ign_miss_down_m = 0.0;
-}
-
 void tgt_begin_braking(tgt_state_t *st)
 {
     st->valid = false;
@@ -42,6 +22,21 @@ void tgt_begin_braking(tgt_state_t *st)
     st->hump_m = 0.0;
     st->lat_acc_mci_mps2 = vec3_make(0.0, 0.0, 0.0);
     st->job.stage = 0u;
+}
+
+void tgt_reset(tgt_state_t *st)
+{
+    st->job = (tgt_job_t){0};
+    tgt_begin_braking(st);
+    st->tgo_s = 0.0;
+    st->miss_down_m = 0.0;
+    st->miss_cross_m = 0.0;
+    st->latency_s = 0.0;
+    st->ign_valid = false;
+    st->ign_solves = 0u;
+    st->ign_t_s = 0.0;
+    st->ign_step_s = 0.0;
+    st->ign_miss_down_m = 0.0;
 }
 
 /** The law's input at a predicted state (altitude: the start's, moved by the change of radius). */
