@@ -21,7 +21,8 @@ static thrust_limits_t engine_limits(const fsw_config_t *cfg)
     return l;
 }
 
-static throttle_config_t throttle_cfg(const fsw_config_t *cfg, const fsw_descent_law_t *law, throttle_mode_t mode)
+throttle_config_t fsw_throttle_cfg(const fsw_config_t *cfg, const fsw_descent_law_t *law, throttle_mode_t mode,
+                                   bool fixed_end)
 {
     throttle_config_t t;
     t.lim.speed_limit_mps = law->speed_limit_mps;
@@ -38,7 +39,8 @@ static throttle_config_t throttle_cfg(const fsw_config_t *cfg, const fsw_descent
     t.research_period_s = law->research_period_s;
     t.tgo_freeze_s = law->tgo_freeze_s;
     t.tgo_floor_s = law->tgo_floor_s;
-    t.tgo_floor_up_s = law->tgo_floor_s;
+    /* the descent: the vertical counts down to the shortest time-to-go the law plans */
+    t.tgo_floor_up_s = ((mode == THROTTLE_PLAN) && fixed_end) ? fmin(law->tgo_floor_s, law->tgo_min_s) : law->tgo_floor_s;
     t.arrive_pos_m = law->arrive_pos_m;
     t.arrive_hpos_m = law->arrive_hpos_m;
     t.arrive_vel_mps = law->arrive_vel_mps;
@@ -239,11 +241,7 @@ static bool run_quintic(const fsw_config_t *cfg, fsw_state_t *st, const nav_deri
         /* A fixed target's rate is flown at most at the law's speed limit ("at most" fine_end_vz). */
         vz_mps = fmax(vz_mps, -law->speed_limit_mps);
         plan_bc_from_nav(st, nav, hmode, alt_m, vz_mps, vend, &bc);
-        throttle_config_t tc = throttle_cfg(cfg, law, mode);
-        if ((mode == THROTTLE_PLAN) && (vend == PLAN_END_FIXED)) {
-            /* the descent: the vertical counts down to the shortest time-to-go the law plans */
-            tc.tgo_floor_up_s = fmin(law->tgo_floor_s, law->tgo_min_s);
-        }
+        const throttle_config_t tc = fsw_throttle_cfg(cfg, law, mode, vend == PLAN_END_FIXED);
         const vec3_t g_enu = vec3_to_enu(&st->frame.enu, nav->g_mci_mps2);
         ok = throttle_step(&tc, &st->quintic, &bc, est_law_mass(&st->est), g_enu, &to);
         if (ok) {
@@ -265,7 +263,7 @@ static bool run_coast_brake(const fsw_config_t *cfg, fsw_state_t *st, const nav_
         const double alt_m = fsw_phase_altitude(cfg, target, &vz_mps);
         plan_bc_from_nav(st, nav, DIVERT_TO_SITE, alt_m, vz_mps, PLAN_END_FIXED, &bc);
         coast_brake_config_t dc;
-        dc.base = throttle_cfg(cfg, phase_law_params(cfg, st->phase), THROTTLE_PLAN);
+        dc.base = fsw_throttle_cfg(cfg, phase_law_params(cfg, st->phase), THROTTLE_PLAN, false);
         dc.freeze_speed_mps = cfg->descent_freeze_speed_mps;
         dc.speed_gain_ps = cfg->descent_speed_gain_ps;
         dc.height_filter_s = cfg->descent_height_filter_s;

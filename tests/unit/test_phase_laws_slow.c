@@ -9,32 +9,14 @@
 #include "law_fixtures.h"
 
 #include "fsw/fsw.h"
+#include "fsw/phase_laws.h"
 
 #define MASS_KG 1214.0 /* about the mass at slow descent (sil/scenarios/default.toml landing) */
 
+/** The configuration slow descent flies (phase_laws.c): a descent to the fixed cut-off altitude. */
 static throttle_config_t slow_cfg(const fsw_config_t *cfg)
 {
-    const fsw_descent_law_t *law = &cfg->slow_law;
-    throttle_config_t t = tcfg(THROTTLE_PLAN);
-    t.lim.speed_limit_mps = law->speed_limit_mps;
-    t.lim.thrust_min_N = cfg->thrust_min_N;
-    t.lim.thrust_max_N = cfg->thrust_max_N;
-    t.lim.thrust_lo_margin = law->thrust_lo_margin;
-    t.lim.thrust_hi_margin = law->thrust_hi_margin;
-    t.lim.tilt_max_deg = law->tilt_max_deg;
-    t.lim.slew_max_dps = cfg->slew_rate_dps * cfg->slew_margin;
-    t.lim.tgo_min_s = law->tgo_min_s;
-    t.lim.tgo_max_s = law->tgo_max_s;
-    t.hold_horizon_s = cfg->hold_horizon_s;
-    t.research_period_s = law->research_period_s;
-    t.tgo_freeze_s = law->tgo_freeze_s;
-    t.tgo_floor_s = law->tgo_floor_s;
-    t.tgo_floor_up_s = fmin(law->tgo_floor_s, law->tgo_min_s);
-    t.arrive_pos_m = law->arrive_pos_m;
-    t.arrive_hpos_m = law->arrive_hpos_m;
-    t.arrive_vel_mps = law->arrive_vel_mps;
-    t.dt_s = cfg->dt_s;
-    return t;
+    return fsw_throttle_cfg(cfg, &cfg->slow_law, THROTTLE_PLAN, true);
 }
 
 typedef struct {

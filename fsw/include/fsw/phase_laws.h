@@ -25,6 +25,10 @@ typedef struct {
 double fsw_phase_altitude(const fsw_config_t *cfg, phase_alt_t a, double *vz_mps);
 /** [s] a timeout of the phase table (PHASE_TIMEOUT_NONE: +inf). */
 double fsw_phase_timeout(const fsw_config_t *cfg, phase_timeout_t t);
+/** The throttle law's configuration for a phase's law parameters; fixed_end (a descent to a fixed
+ *  altitude, THROTTLE_PLAN): the vertical counts down to min(tgo_floor_s, tgo_min_s). */
+throttle_config_t fsw_throttle_cfg(const fsw_config_t *cfg, const fsw_descent_law_t *law, throttle_mode_t mode,
+                                   bool fixed_end);
 /**
  * One step of the law of the current phase and stage (phase.h) into *cmd. nav is NULL when there
  * is no navigation state: then only the laws that need none run (engine off, safe hold) and *cmd
